@@ -1,0 +1,25 @@
+"""hierac_envs: the paper's tasks as plain gymnasium environments (no dependency on hierac).
+
+Importing this package registers every task under the ``hierac_envs`` namespace::
+
+    import gymnasium as gym
+    import hierac_envs
+
+    env = gym.make("hierac_envs/Moving-v0")
+"""
+
+from gymnasium.envs.registration import register
+
+# (id, entry point, time limit in steps): the time limit is applied by gymnasium's TimeLimit wrapper.
+_TASKS = [
+    ("CatchingPoint-v0", "hierac_envs.catching_point:CatchingPointEnv", 50),
+    ("Moving-v0", "hierac_envs.moving:MovingEnv", 200),
+    ("ChaseAttack-v0", "hierac_envs.chase_attack:ChaseAttackEnv", 200),
+    ("HalfFieldFootball-v0", "hierac_envs.football:HalfFieldFootballEnv", 500),
+    ("Football3Level-v0", "hierac_envs.football:Football3LevelEnv", 500),
+]
+
+for _name, _entry_point, _max_steps in _TASKS:
+    register(id=f"hierac_envs/{_name}", entry_point=_entry_point, max_episode_steps=_max_steps)
+
+__all__: list[str] = []

@@ -1,0 +1,45 @@
+"""hierac: hybrid actor-critic RL (H-PPO) for parameterized and hierarchical action spaces.
+
+    import hierac
+    tree = hierac.load_tree("action_trees/moving.yaml")
+    agent = hierac.train(tree, "hierac_envs/Moving-v0", total_steps=200_000, seed=0)
+    print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
+"""
+
+from hierac.agent import Agent, load_agent
+from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
+from hierac.heads import HEADS, Head, register_head
+from hierac.hppo import compute_gae
+from hierac.policy import HybridActorCritic
+from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, infer_tree, make_codec
+from hierac.train import Trainer, train
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, TreeError, load_tree
+from hierac.vector import NonFiniteError
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CODECS",
+    "HEADS",
+    "PAPER_HIDDEN_SIZES",
+    "ActionTree",
+    "Agent",
+    "Codec",
+    "ContinuousNode",
+    "DiscreteNode",
+    "HPPOConfig",
+    "Head",
+    "HybridActorCritic",
+    "NonFiniteError",
+    "Trainer",
+    "TreeError",
+    "TreeSpaceMismatch",
+    "compute_gae",
+    "infer_tree",
+    "load_agent",
+    "load_config",
+    "load_tree",
+    "make_codec",
+    "register_head",
+    "train",
+]

@@ -1,0 +1,106 @@
+"""H-PPO configuration: one frozen pydantic model with documented defaults."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+PAPER_HIDDEN_SIZES = (256, 256, 128, 64)
+
+
+class HPPOConfig(BaseModel):
+    """Hyper-parameters of H-PPO. Defaults follow CleanRL's PPO where the paper is silent."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    # rollouts
+    n_envs: int = Field(8, ge=1, description="Parallel envs in the rollout (one vector env).")
+    n_steps: int = Field(128, ge=1, description="Steps per env per rollout; the batch is n_envs * n_steps.")
+    vectorization: Literal["sync", "async"] = Field("sync", description="gymnasium vector env mode for own envs.")
+    # optimisation
+    learning_rate: float = Field(3e-4, gt=0, description="Adam learning rate.")
+    anneal_lr: bool = Field(True, description="Anneal the learning rate linearly to 0 over training.")
+    n_epochs: int = Field(4, ge=1, description="Passes over each rollout.")
+    n_minibatches: int = Field(4, ge=1, description="Minibatches per epoch.")
+    max_grad_norm: float = Field(0.5, gt=0, description="Global gradient-norm clip.")
+    adam_eps: float = Field(1e-5, gt=0, description="Adam epsilon (PPO details #3).")
+    # objective
+    gamma: float = Field(0.99, ge=0, le=1, description="Discount factor.")
+    gae_lambda: float = Field(0.95, ge=0, le=1, description="GAE lambda.")
+    clip_coef: float = Field(0.2, gt=0, description="PPO ratio clip epsilon.")
+    clip_vloss: bool = Field(False, description="Clip the value loss like the ratio (off by default).")
+    norm_adv: bool = Field(True, description="Normalise advantages per minibatch.")
+    vf_coef: float = Field(0.5, ge=0, description="Weight of the value loss.")
+    ent_coef: float | dict[str, float] = Field(
+        0.0, description="Entropy bonus weight: one number for every node, or {node_name: weight} (others 0)."
+    )
+    ratio: Literal["per_node", "joint"] = Field(
+        "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
+    )
+    target_kl: float | None = Field(None, gt=0, description="Stop an update's epochs early past this approx-KL.")
+    # normalisation
+    norm_obs: bool = Field(True, description="Running observation normalisation (clipped), saved with the agent.")
+    obs_clip: float = Field(10.0, gt=0, description="Clip of normalised observations.")
+    norm_reward: bool = Field(False, description="Scale rewards by a running std of the discounted return.")
+    # network
+    hidden_sizes: tuple[int, ...] = Field((64, 64), description="Shared actor encoder MLP sizes.")
+    critic_hidden_sizes: tuple[int, ...] | None = Field(None, description="Critic trunk sizes; None: as hidden_sizes.")
+    share_encoder: bool = Field(False, description="Critic on the actor's encoder instead of its own trunk.")
+    activation: Literal["tanh", "relu"] = Field("tanh", description="Hidden activation.")
+    init_log_std: float = Field(0.0, description="Initial log-std of Gaussian heads (normalised [-1, 1] space).")
+    # runtime
+    torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
+
+    @model_validator(mode="after")
+    def _batch_divides(self) -> HPPOConfig:
+        if self.batch_size < self.n_minibatches:
+            raise ValueError(
+                f"n_envs * n_steps = {self.batch_size} is smaller than n_minibatches = {self.n_minibatches}"
+            )
+        return self
+
+    @property
+    def batch_size(self) -> int:
+        """Transitions per rollout."""
+        return self.n_envs * self.n_steps
+
+    @property
+    def minibatch_size(self) -> int:
+        return self.batch_size // self.n_minibatches
+
+    def entropy_coef(self, node_name: str) -> float:
+        """The entropy weight of one node."""
+        if isinstance(self.ent_coef, dict):
+            return self.ent_coef.get(node_name, 0.0)
+        return self.ent_coef
+
+    @classmethod
+    def paper(cls, **overrides: Any) -> HPPOConfig:
+        """The paper's network: hidden sizes (256, 256, 128, 64) for actor and critic."""
+        return cls(hidden_sizes=PAPER_HIDDEN_SIZES, **overrides)
+
+
+def load_config(config: HPPOConfig | dict[str, Any] | str | Path | None) -> HPPOConfig:
+    """An :class:`HPPOConfig` from a config, a dict, a YAML path, or None (the defaults).
+
+    Raises:
+        ValueError: unknown keys or bad values, naming each field.
+    """
+    if config is None:
+        return HPPOConfig()
+    if isinstance(config, HPPOConfig):
+        return config
+    origin = "dict"
+    if isinstance(config, (str, Path)):
+        path = Path(config)
+        if not path.is_file():
+            raise FileNotFoundError(f"config file not found: {path}")
+        config, origin = yaml.safe_load(path.read_text()) or {}, str(path)
+    try:
+        return HPPOConfig.model_validate(config)
+    except ValidationError as exc:
+        lines = [f"  {'.'.join(map(str, e['loc'])) or 'config'}: {e['msg']}" for e in exc.errors()]
+        raise ValueError(f"invalid H-PPO config ({origin}):\n" + "\n".join(lines)) from None

@@ -1,0 +1,162 @@
+"""H-PPO (Fan et al. 2019): PPO in which every node of the action tree is updated as its own policy.
+
+For node n, ``ratio_n = exp(logp_n - logp_n_old)`` and the clipped surrogate
+``min(ratio_n * A, clip(ratio_n, 1 - eps, 1 + eps) * A)`` is summed over the steps where n was on the executed
+path and divided by the batch size; in the two-level case these are the paper's r^d and r^c objectives.
+``loss = -sum_n surrogate_n + c_v * value_loss - sum_n c_e(n) * entropy_n``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import torch
+
+from hierac.config import HPPOConfig
+from hierac.policy import HybridActorCritic
+from hierac.vector import NonFiniteError
+
+
+class Batch(NamedTuple):
+    """One rollout, flattened to (B, ...) with B = n_steps * n_envs."""
+
+    obs: torch.Tensor  # (B, obs_dim) normalised, as the policy saw them
+    masks: torch.Tensor | None  # (B, n_mask) bool, the masks in force when the action was chosen
+    discrete: torch.Tensor  # (B, n_discrete) int64
+    continuous: torch.Tensor  # (B, n_continuous) raw samples
+    log_prob: torch.Tensor  # (B, n_nodes) at collection
+    values: torch.Tensor  # (B,) at collection
+    advantages: torch.Tensor  # (B,)
+    returns: torch.Tensor  # (B,)
+    valid: torch.Tensor  # (B,) bool: False for the reset step a NEXT_STEP vector env inserts
+
+    def select(self, index: torch.Tensor) -> Batch:
+        return Batch(*(None if t is None else t[index] for t in self))
+
+
+def compute_gae(
+    rewards: np.ndarray,
+    values: np.ndarray,
+    next_values: np.ndarray,
+    terminated: np.ndarray,
+    done: np.ndarray,
+    gamma: float,
+    gae_lambda: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """GAE(lambda) over a (T, N) rollout; returns ``(advantages, returns)``.
+
+    Args:
+        rewards, values: (T, N) r_t and V(s_t).
+        next_values: (T, N) V of the true next state of each transition (the final observation where an
+            episode was truncated), so a time limit bootstraps while a termination does not.
+        terminated: (T, N) the episode reached a terminal state: no bootstrap.
+        done: (T, N) the episode ended (terminated or truncated): the advantage chain is cut.
+    """
+    advantages = np.zeros_like(rewards, dtype=np.float32)
+    last = np.zeros(rewards.shape[1], dtype=np.float32)
+    for t in reversed(range(rewards.shape[0])):
+        delta = rewards[t] + gamma * next_values[t] * (1.0 - terminated[t]) - values[t]
+        last = delta + gamma * gae_lambda * (1.0 - done[t]) * last
+        advantages[t] = last
+    return advantages, advantages + values
+
+
+def hppo_loss(
+    policy: HybridActorCritic, mb: Batch, config: HPPOConfig, ent_coefs: torch.Tensor
+) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_nodes,))."""
+    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous)
+    active = out.active & mb.valid.unsqueeze(-1)  # (B, n_nodes)
+    weight = active.float()
+    n = mb.valid.sum().clamp(min=1)
+    # inactive nodes never enter a ratio: their log-ratio is 0 and carries no gradient
+    logratio = torch.where(active, out.log_prob - mb.log_prob, torch.zeros_like(out.log_prob))
+    advantages = mb.advantages
+    if config.norm_adv:  # per-minibatch advantage normalisation (PPO details #7), over valid steps
+        valid_adv = advantages[mb.valid]
+        advantages = (advantages - valid_adv.mean()) / (valid_adv.std(correction=0) + 1e-8)
+    eps = config.clip_coef
+
+    # policy loss
+    if config.ratio == "per_node":
+        ratio = logratio.exp()  # (B, n_nodes)
+        adv = advantages.unsqueeze(-1)
+        pg_losses = torch.max(-adv * ratio, -adv * ratio.clamp(1 - eps, 1 + eps))
+        pg_loss = ((pg_losses * weight).sum(0) / n).sum()
+    else:  # ablation: one ratio of the summed log-probs of the active nodes
+        joint_ratio = logratio.sum(-1).exp()
+        pg_losses = torch.max(-advantages * joint_ratio, -advantages * joint_ratio.clamp(1 - eps, 1 + eps))
+        pg_loss = (pg_losses * mb.valid).sum() / n
+        ratio = logratio.exp()
+
+    # value loss
+    v_loss_unclipped = (out.value - mb.returns).pow(2)
+    if config.clip_vloss:
+        v_clipped = mb.values + (out.value - mb.values).clamp(-eps, eps)
+        v_loss_unclipped = torch.max(v_loss_unclipped, (v_clipped - mb.returns).pow(2))
+    v_loss = 0.5 * (v_loss_unclipped * mb.valid).sum() / n
+
+    # entropy bonus, per node over its active steps
+    entropy = (out.entropy * weight).sum(0) / n  # (n_nodes,)
+    loss = pg_loss - (ent_coefs * entropy).sum() + config.vf_coef * v_loss
+
+    with torch.no_grad():
+        n_active = weight.sum(0).clamp(min=1)
+        diagnostics = {
+            "pg_loss": pg_loss.detach(),
+            "v_loss": v_loss.detach(),
+            "loss": loss.detach(),
+            "entropy": entropy.detach(),
+            "approx_kl": (((ratio - 1) - logratio) * weight).sum(0) / n_active,  # (n_nodes,)
+            "clipfrac": (((ratio - 1).abs() > eps).float() * weight).sum(0) / n_active,
+            "ratio_max_dev": ((ratio - 1).abs() * weight).max(),
+        }
+    return loss, diagnostics
+
+
+def update(
+    policy: HybridActorCritic, optimizer: torch.optim.Optimizer, batch: Batch, config: HPPOConfig
+) -> dict[str, float]:
+    """Epochs of minibatch updates over one rollout. Returns diagnostics averaged over minibatches, per node
+    under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, plus the first minibatch's
+    ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
+    names = [info.name for info in policy.tree.nodes]
+    ent_coefs = torch.tensor([config.entropy_coef(name) for name in names])
+    sums: dict[str, torch.Tensor] = {}
+    n_updates = 0
+    first_dev = None
+    for _epoch in range(config.n_epochs):
+        permutation = torch.randperm(batch.obs.shape[0])  # one shuffled permutation per epoch
+        for index in torch.tensor_split(permutation, config.n_minibatches):
+            loss, diag = hppo_loss(policy, batch.select(index), config, ent_coefs)
+            if not torch.isfinite(loss):
+                raise NonFiniteError(
+                    f"the H-PPO loss is not finite (pg_loss {diag['pg_loss']:.4g}, v_loss {diag['v_loss']:.4g}); "
+                    "no step was taken. Check the rewards' scale, or lower the learning rate"
+                )
+            if first_dev is None:
+                first_dev = float(diag["ratio_max_dev"])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), config.max_grad_norm)
+            optimizer.step()
+            for key, value in diag.items():
+                sums[key] = sums.get(key, 0) + value
+            n_updates += 1
+        if config.target_kl is not None and float(diag["approx_kl"].max()) > config.target_kl:
+            break
+
+    means = {key: value / n_updates for key, value in sums.items()}
+    out: dict[str, float] = {"first_ratio_max_dev": first_dev, "updates": float(n_updates)}
+    for key, value in means.items():
+        if value.ndim == 0:
+            out[key] = float(value)
+        else:
+            for name, v in zip(names, value.tolist()):
+                out[f"{key}/{name}"] = v
+    valid = batch.valid
+    y, pred = batch.returns[valid], batch.values[valid]
+    var_y = float(y.var())
+    out["explained_variance"] = float("nan") if var_y == 0 else 1.0 - float((y - pred).var()) / var_y
+    return out

@@ -1,0 +1,408 @@
+"""The gymnasium bridge: codecs between a tree's per-node samples and an env's action format.
+
+Inside hierac an action is a *flat* pair of arrays, one row per env:
+
+- ``discrete``: ``(n_discrete_nodes,)`` int64, the option each discrete node chose (every node samples,
+  whether or not it is on the executed path);
+- ``continuous``: ``(n_continuous_dims,)`` float32, every continuous node's raw sample in the normalised
+  ``[-1, 1]`` space, concatenated in tree order.
+
+A codec turns such a row into an action the env accepts (rescaling to ``[low, high]`` and clipping) and back.
+Three conventions are recognised automatically from the env's action space (:func:`make_codec`):
+
+- ``"oneof"``: the canonical nested ``OneOf`` of :meth:`ActionTree.to_space` (also a bare ``Discrete`` or
+  ``Box`` for a one-node tree);
+- ``"tuple"``: ``Tuple(Discrete(k), Tuple(Box_1, ..., Box_k))``, one box per option (gym-platform);
+- ``"concat"``: ``Tuple(Discrete(k), Box(m_1 + ... + m_k))``, parameters concatenated in option order
+  (gym-hybrid).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector.utils import concatenate, create_empty_array
+
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, node_space
+
+_EMPTY = np.zeros(0, dtype=np.float32)
+
+
+class TreeSpaceMismatch(ValueError):
+    """The action tree does not fit the env's action space; the message names the node and both shapes."""
+
+
+class Layout:
+    """Where each node's sample lives in the flat ``discrete`` and ``continuous`` rows and in the mask row."""
+
+    def __init__(self, tree: ActionTree):
+        self.tree = tree
+        self.nodes: list[NodeInfo] = tree.nodes
+        self.discrete_nodes = [n for n in self.nodes if isinstance(n.node, DiscreteNode)]
+        self.continuous_nodes = [n for n in self.nodes if isinstance(n.node, ContinuousNode)]
+        self.column = {n.index: i for i, n in enumerate(self.discrete_nodes)}  # node -> discrete column
+        self.slices: dict[int, slice] = {}  # node -> slice of the continuous row
+        start = 0
+        for n in self.continuous_nodes:
+            self.slices[n.index] = slice(start, start + n.size)
+            start += n.size
+        self.n_continuous = start
+        self.mask_slices: dict[str, slice] = {}  # discrete node name -> slice of the mask row
+        start = 0
+        for n in self.discrete_nodes:
+            self.mask_slices[n.name] = slice(start, start + n.size)
+            start += n.size
+        self.n_mask = start
+        self.children: dict[int, list[int | None]] = {n.index: [None] * n.size for n in self.discrete_nodes}
+        for n in self.nodes:
+            if n.parent is not None:
+                self.children[n.parent][n.option] = n.index
+
+    @property
+    def n_discrete(self) -> int:
+        return len(self.discrete_nodes)
+
+    def scale(self, index: int, raw: np.ndarray) -> np.ndarray:
+        """Rescale a continuous node's raw sample from ``[-1, 1]`` to its bounds, clipping."""
+        node = self.nodes[index].node
+        low, high = node.low, node.high
+        return (low + (np.clip(raw, -1.0, 1.0) + 1.0) * 0.5 * (high - low)).astype(np.float32)
+
+    def unscale(self, index: int, value: np.ndarray) -> np.ndarray:
+        node = self.nodes[index].node
+        low, high = node.low, node.high
+        return (2.0 * (np.asarray(value, dtype=np.float32) - low) / (high - low) - 1.0).astype(np.float32)
+
+    def masks_from_info(self, info: dict[str, Any], n_envs: int) -> np.ndarray | None:
+        """A ``(n_envs, n_mask)`` bool array from a vector env's ``info["action_masks"]``, or None if absent."""
+        given = info.get("action_masks")
+        if not given:
+            return None
+        masks = np.ones((n_envs, self.n_mask), dtype=bool)
+        for name, value in given.items():
+            if name.startswith("_"):
+                continue
+            if name not in self.mask_slices:
+                raise TreeSpaceMismatch(
+                    f"info['action_masks'] names {name!r}, which is not a discrete node of tree "
+                    f"{self.tree.name!r} (discrete nodes: {sorted(self.mask_slices)})"
+                )
+            sl = self.mask_slices[name]
+            value = np.asarray(value, dtype=bool).reshape(n_envs, -1)
+            if value.shape[1] != sl.stop - sl.start:
+                raise TreeSpaceMismatch(
+                    f"info['action_masks'][{name!r}] has {value.shape[1]} entries; node {name!r} has "
+                    f"{sl.stop - sl.start} options"
+                )
+            present = np.asarray(given.get(f"_{name}", np.ones(n_envs, dtype=bool)), dtype=bool)
+            masks[present, sl] = value[present]
+            empty = present & ~value.any(axis=1)
+            if empty.any():
+                raise ValueError(
+                    f"info['action_masks'][{name!r}] masks out every option (envs {np.flatnonzero(empty)})"
+                )
+        return masks
+
+
+class Codec:
+    """Converts flat rows to env actions and back. Subclasses implement :meth:`encode` and :meth:`decode`."""
+
+    name = "codec"
+
+    def __init__(self, tree: ActionTree, space: gym.Space):
+        self.tree = tree
+        self.layout = Layout(tree)
+        self.space = space
+        self._batch_out: dict[int, Any] = {}  # reused batched-action buffers, by batch size
+
+    @classmethod
+    def matches(cls, space: gym.Space) -> bool:
+        """Whether ``space`` has this codec's structure (the tree is checked in ``__init__``)."""
+        raise NotImplementedError
+
+    def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        """One env action from one flat row."""
+        raise NotImplementedError
+
+    def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The flat row of an env action (nodes off the executed path get 0)."""
+        raise NotImplementedError
+
+    @classmethod
+    def space_for(cls, tree: ActionTree) -> gym.Space:
+        """The env action space of this convention that fits ``tree`` exactly."""
+        raise NotImplementedError
+
+    def encode_batch(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        """Env actions for a batch of rows, in the layout a gymnasium vector env with this space expects."""
+        actions = [self.encode(d, c) for d, c in zip(discrete, continuous)]
+        if len(actions) not in self._batch_out:
+            self._batch_out[len(actions)] = create_empty_array(self.space, len(actions))
+        return concatenate(self.space, actions, self._batch_out[len(actions)])
+
+
+def _mismatch(tree: ActionTree, info: NodeInfo, expected: gym.Space, got: gym.Space) -> TreeSpaceMismatch:
+    return TreeSpaceMismatch(
+        f"node {info.name!r} ({info.path}, {info.kind}) of tree {tree.name!r} does not fit the env's action "
+        f"space: the tree gives {expected!r}, the env has {got!r}"
+    )
+
+
+def _is_empty_box(space: gym.Space) -> bool:
+    return isinstance(space, spaces.Box) and space.shape == (0,)
+
+
+class OneOfCodec(Codec):
+    """The canonical convention: ``tree.to_space()``, a nested ``OneOf`` (or a bare ``Discrete``/``Box``)."""
+
+    name = "oneof"
+
+    @classmethod
+    def matches(cls, space: gym.Space) -> bool:
+        return isinstance(space, (spaces.OneOf, spaces.Discrete, spaces.Box))
+
+    def __init__(self, tree: ActionTree, space: gym.Space):
+        super().__init__(tree, space)
+        self._check(tree.nodes[0], space)
+
+    def _check(self, info: NodeInfo, space: gym.Space) -> None:
+        node = info.node
+        if not (isinstance(node, DiscreteNode) and not node.is_leaf and isinstance(space, spaces.OneOf)):
+            if node_space(node) != space:
+                raise _mismatch(self.tree, info, node_space(node), space)
+            return
+        if len(space.spaces) != len(node.options):
+            raise _mismatch(self.tree, info, node_space(node), space)
+        for i, (key, child) in enumerate(node.options.items()):
+            sub = space.spaces[i]
+            if child is not None:
+                self._check(self.tree.nodes[self.tree.node_index[child.name]], sub)
+            elif not _is_empty_box(sub):
+                raise TreeSpaceMismatch(
+                    f"option {key!r} of node {info.name!r} ({info.path}) of tree {self.tree.name!r} is "
+                    f"parameterless, but the env's subspace {i} is {sub!r}; expected Box(shape=(0,))"
+                )
+
+    @classmethod
+    def space_for(cls, tree: ActionTree) -> gym.Space:
+        return tree.to_space()
+
+    def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        return self._encode(0, discrete, continuous)
+
+    def _encode(self, index: int, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        layout = self.layout
+        if index in layout.slices:
+            return layout.scale(index, continuous[layout.slices[index]])
+        choice = discrete[layout.column[index]]
+        child = layout.children[index][choice]
+        if layout.nodes[index].node.is_leaf:
+            return np.int64(choice)
+        return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
+
+    def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        discrete = np.zeros(self.layout.n_discrete, dtype=np.int64)
+        continuous = np.zeros(self.layout.n_continuous, dtype=np.float32)
+        self._decode(0, action, discrete, continuous)
+        return discrete, continuous
+
+    def _decode(self, index: int, action: Any, discrete: np.ndarray, continuous: np.ndarray) -> None:
+        layout = self.layout
+        if index in layout.slices:
+            continuous[layout.slices[index]] = layout.unscale(index, action)
+        elif layout.nodes[index].node.is_leaf:
+            discrete[layout.column[index]] = int(action)
+        else:
+            choice, sub = action
+            discrete[layout.column[index]] = int(choice)
+            child = layout.children[index][int(choice)]
+            if child is not None:
+                self._decode(child, sub, discrete, continuous)
+
+
+def _option_boxes(tree: ActionTree) -> list[spaces.Box]:
+    """One box per option of a two-level tree's root (shape (0,) for a parameterless option)."""
+    return [
+        spaces.Box(0.0, 0.0, (0,), np.float32) if child is None else node_space(child)
+        for child in tree.root.options.values()
+    ]
+
+
+class _TwoLevelCodec(Codec):
+    """Shared part of the ``Tuple(Discrete(k), ...)`` conventions: every option's parameters are sent."""
+
+    def __init__(self, tree: ActionTree, space: gym.Space):
+        super().__init__(tree, space)
+        root = tree.nodes[0]
+        if not isinstance(root.node, DiscreteNode) or any(
+            isinstance(c, DiscreteNode) for c in root.node.options.values()
+        ):
+            raise TreeSpaceMismatch(
+                f"the env's action space {space!r} is a two-level parameterized space, but tree {tree.name!r} "
+                f"is not two-level (a discrete root whose options are continuous nodes or null)"
+            )
+        if space.spaces[0] != spaces.Discrete(root.size):
+            raise _mismatch(tree, root, spaces.Discrete(root.size), space.spaces[0])
+        # the continuous node index of each option (None for a parameterless option)
+        self.option_nodes = self.layout.children[0]
+
+    def _params(self, continuous: np.ndarray) -> list[np.ndarray]:
+        return [
+            _EMPTY if i is None else self.layout.scale(i, continuous[self.layout.slices[i]]) for i in self.option_nodes
+        ]
+
+    def _unparams(self, choice: Any, params: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        discrete = np.array([int(choice)], dtype=np.int64)
+        continuous = np.zeros(self.layout.n_continuous, dtype=np.float32)
+        for i, value in zip(self.option_nodes, params):
+            if i is not None:
+                continuous[self.layout.slices[i]] = self.layout.unscale(i, value)
+        return discrete, continuous
+
+
+class TupleCodec(_TwoLevelCodec):
+    """``Tuple(Discrete(k), Tuple(Box_1, ..., Box_k))``: one parameter box per option (gym-platform)."""
+
+    name = "tuple"
+
+    @classmethod
+    def matches(cls, space: gym.Space) -> bool:
+        return (
+            isinstance(space, spaces.Tuple)
+            and len(space.spaces) == 2
+            and isinstance(space.spaces[0], spaces.Discrete)
+            and isinstance(space.spaces[1], spaces.Tuple)
+            and all(isinstance(s, spaces.Box) for s in space.spaces[1].spaces)
+        )
+
+    def __init__(self, tree: ActionTree, space: gym.Space):
+        super().__init__(tree, space)
+        boxes = space.spaces[1].spaces
+        if len(boxes) != len(self.option_nodes):
+            raise _mismatch(tree, tree.nodes[0], tree.to_space(), space)
+        for key, i, box, expected in zip(tree.root.options, self.option_nodes, boxes, _option_boxes(tree)):
+            if expected != box and not (i is None and _is_empty_box(box)):
+                info = tree.nodes[0] if i is None else tree.nodes[i]
+                raise TreeSpaceMismatch(
+                    f"option {key!r} (node {info.name!r}, {info.path}) of tree {tree.name!r} does not fit the "
+                    f"env's parameter box: the tree gives {expected!r}, the env has {box!r}"
+                )
+
+    @classmethod
+    def space_for(cls, tree: ActionTree) -> gym.Space:
+        return spaces.Tuple((spaces.Discrete(len(tree.root.options)), spaces.Tuple(_option_boxes(tree))))
+
+    def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        return (np.int64(discrete[0]), tuple(self._params(continuous)))
+
+    def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        return self._unparams(action[0], list(action[1]))
+
+
+class ConcatCodec(_TwoLevelCodec):
+    """``Tuple(Discrete(k), Box(m_1 + ... + m_k))``: all parameters concatenated in option order (gym-hybrid)."""
+
+    name = "concat"
+
+    @classmethod
+    def matches(cls, space: gym.Space) -> bool:
+        return (
+            isinstance(space, spaces.Tuple)
+            and len(space.spaces) == 2
+            and isinstance(space.spaces[0], spaces.Discrete)
+            and isinstance(space.spaces[1], spaces.Box)
+            and len(space.spaces[1].shape) == 1
+        )
+
+    def __init__(self, tree: ActionTree, space: gym.Space):
+        super().__init__(tree, space)
+        nodes = [tree.nodes[i].node for i in self.option_nodes if i is not None]
+        expected = self.space_for(tree).spaces[1]
+        if expected != space.spaces[1]:
+            raise TreeSpaceMismatch(
+                f"the parameters of tree {tree.name!r} (nodes {[n.name for n in nodes]}, concatenated in option "
+                f"order) give {expected!r}, the env's parameter box is {space.spaces[1]!r}"
+            )
+        sizes = [0 if i is None else tree.nodes[i].size for i in self.option_nodes]
+        self._splits = np.cumsum(sizes)[:-1]
+
+    @classmethod
+    def space_for(cls, tree: ActionTree) -> gym.Space:
+        boxes = _option_boxes(tree)
+        low, high = np.concatenate([b.low for b in boxes]), np.concatenate([b.high for b in boxes])
+        return spaces.Tuple((spaces.Discrete(len(tree.root.options)), spaces.Box(low, high, dtype=np.float32)))
+
+    def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
+        return (np.int64(discrete[0]), np.concatenate(self._params(continuous)))
+
+    def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        return self._unparams(action[0], np.split(np.asarray(action[1], dtype=np.float32), self._splits))
+
+
+CODECS: dict[str, type[Codec]] = {c.name: c for c in (OneOfCodec, TupleCodec, ConcatCodec)}
+
+
+def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | None = None) -> Codec:
+    """The codec between ``tree`` and the env's action ``space``, chosen from the space's shape.
+
+    Args:
+        tree: the action tree.
+        space: the env's (single, not batched) action space.
+        codec: a codec name from :data:`CODECS` or a :class:`Codec` subclass, to skip the automatic choice.
+
+    Raises:
+        TreeSpaceMismatch: the space has none of the known shapes, or the tree does not fit it.
+    """
+    if isinstance(codec, str):
+        if codec not in CODECS:
+            raise ValueError(f"unknown codec {codec!r}; known: {sorted(CODECS)}")
+        codec = CODECS[codec]
+    if codec is not None:
+        return codec(tree, space)
+    for cls in CODECS.values():
+        if cls.matches(space):
+            return cls(tree, space)
+    raise TreeSpaceMismatch(
+        f"the env's action space {space!r} has no known convention for tree {tree.name!r}; expected a nested "
+        "OneOf (tree.to_space()), Tuple(Discrete(k), Tuple(Box_1..Box_k)) or Tuple(Discrete(k), Box(m)); "
+        "pass codec= for another convention"
+    )
+
+
+def infer_tree(space: gym.Space, name: str = "inferred") -> ActionTree:
+    """A tree with generated names (root ``action``, options ``o0, o1, ...``, params ``p0, p1, ...``).
+
+    Raises:
+        TreeSpaceMismatch: the space cannot be read as a tree (infinite bounds, or a concatenated parameter box
+            whose split among the options is ambiguous).
+    """
+    return ActionTree(name=name, root={"name": "action", **_infer_node(space, "action")})
+
+
+def _infer_node(space: gym.Space, name: str) -> dict[str, Any]:
+    if isinstance(space, spaces.Discrete):
+        return {"kind": "discrete", "options": {f"o{i}": None for i in range(space.n)}}
+    if isinstance(space, spaces.Box) and len(space.shape) == 1 and space.shape[0] > 0:
+        if not (np.isfinite(space.low).all() and np.isfinite(space.high).all()):
+            raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite")
+        params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(space.low, space.high))}
+        return {"kind": "continuous", "params": params}
+    if isinstance(space, spaces.OneOf):
+        subspaces = list(space.spaces)
+    elif TupleCodec.matches(space) and len(space.spaces[1].spaces) == space.spaces[0].n:
+        subspaces = list(space.spaces[1].spaces)
+    elif ConcatCodec.matches(space):
+        raise TreeSpaceMismatch(
+            f"cannot infer a tree from {space!r}: how the {space.spaces[1].shape[0]} parameters split among the "
+            f"{space.spaces[0].n} options is ambiguous; pass a tree"
+        )
+    else:
+        raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: unsupported space")
+    options = {
+        f"o{i}": None if _is_empty_box(sub) else {"name": f"{name}_{i}", **_infer_node(sub, f"{name}_{i}")}
+        for i, sub in enumerate(subspaces)
+    }
+    return {"kind": "discrete", "options": options}

@@ -1,0 +1,325 @@
+"""Action trees: the declaration of a parameterized or hierarchical action space.
+
+An action is chosen by walking a tree. A ``discrete`` node chooses one of its ``options``; an option leads to
+a child node or to nothing (a parameterless action). A ``continuous`` node is a vector of named parameters,
+each with finite ``[low, high]`` bounds. A discrete node whose options are all ``null`` is a discrete leaf.
+
+Trees are pydantic models, loaded from YAML (``yaml.safe_load`` only), YAML text or a dict::
+
+    name: moving
+    root:
+      kind: discrete
+      name: action
+      options:
+        accelerate: {kind: continuous, params: {power: [0.0, 1.0]}}
+        turn:       {kind: continuous, params: {direction: [-1.0, 1.0]}}
+        brake:      null
+
+This module knows nothing of torch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import gymnasium as gym
+import networkx as nx
+import numpy as np
+import yaml
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+Conditioning = Literal["none", "parent"]
+
+
+class TreeError(ValueError):
+    """A tree that cannot be loaded: each line names the path in the tree and what was expected."""
+
+
+def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
+    low, high = bounds
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise ValueError(f"bounds must be finite numbers, got [{low}, {high}]")
+    if not low < high:
+        raise ValueError(f"bounds must satisfy low < high, got [{low}, {high}]")
+    return bounds
+
+
+Bounds = Annotated[tuple[float, float], AfterValidator(_check_bounds)]
+
+
+class _NodeBase(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str | None = Field(None, min_length=1, description="Unique node name; defaults to the option name.")
+    conditioning: Conditioning | None = Field(
+        None, description="'parent': the head also sees the parent's choice (one-hot). None: the tree's."
+    )
+
+
+class DiscreteNode(_NodeBase):
+    """Choose one of ``options``; each option leads to a child node or to ``None`` (no parameters)."""
+
+    kind: Literal["discrete"]
+    options: dict[str, Node | None] = Field(min_length=1, description="Ordered: the env's index order.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _children_default_to_option_names(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("options"), dict):
+            options = {
+                key: {"name": str(key), **child} if isinstance(child, dict) and "name" not in child else child
+                for key, child in data["options"].items()
+            }
+            data = {**data, "options": options}
+        return data
+
+    @property
+    def is_leaf(self) -> bool:
+        """A discrete node whose options are all ``None`` is a discrete leaf."""
+        return all(child is None for child in self.options.values())
+
+
+class ContinuousNode(_NodeBase):
+    """A vector of named real parameters, each in a finite ``[low, high]``."""
+
+    kind: Literal["continuous"]
+    params: dict[str, Bounds] = Field(min_length=1, description="Ordered: the env's Box order.")
+
+    @property
+    def low(self) -> np.ndarray:
+        return np.array([b[0] for b in self.params.values()], dtype=np.float32)
+
+    @property
+    def high(self) -> np.ndarray:
+        return np.array([b[1] for b in self.params.values()], dtype=np.float32)
+
+
+Node = Annotated[DiscreteNode | ContinuousNode, Field(discriminator="kind")]
+DiscreteNode.model_rebuild()
+
+
+@dataclass(frozen=True)
+class NodeInfo:
+    """One node in traversal order, with its place in the tree."""
+
+    index: int
+    node: DiscreteNode | ContinuousNode
+    path: str  # e.g. "root.options.kick"
+    parent: int | None  # index of the parent node, None for the root
+    option: int | None  # index of the option of the parent that leads here
+    depth: int
+    conditioned: bool  # whether the head also sees the parent's choice
+
+    @property
+    def name(self) -> str:
+        assert self.node.name is not None  # filled in by validation
+        return self.node.name
+
+    @property
+    def kind(self) -> str:
+        return self.node.kind
+
+    @property
+    def size(self) -> int:
+        """Number of options (discrete) or of parameters (continuous)."""
+        return len(self.node.options) if isinstance(self.node, DiscreteNode) else len(self.node.params)
+
+
+class ActionTree(BaseModel):
+    """A named action tree; ``root`` is its top node."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, description="Name of the tree (usually the task).")
+    root: Node
+    conditioning: Conditioning = Field("none", description="Default conditioning of every non-root head.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _root_defaults_to_action(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("root"), dict) and "name" not in data["root"]:
+            data = {**data, "root": {"name": "action", **data["root"]}}
+        return data
+
+    @model_validator(mode="after")
+    def _names_are_unique(self) -> ActionTree:
+        seen: dict[str, str] = {}
+        for info in self.nodes:
+            if info.name in seen:
+                raise ValueError(
+                    f"node name {info.name!r} is used twice, at {seen[info.name]} and at {info.path}; "
+                    "node names must be unique (set `name:` on one of them)"
+                )
+            seen[info.name] = info.path
+        return self
+
+    @cached_property
+    def nodes(self) -> list[NodeInfo]:
+        """All nodes in depth-first pre-order: a parent always comes before its children."""
+        out: list[NodeInfo] = []
+        default = self.conditioning == "parent"
+
+        def visit(node: DiscreteNode | ContinuousNode, path: str, parent: int | None, option: int | None):
+            cond = parent is not None and (default if node.conditioning is None else node.conditioning == "parent")
+            info = NodeInfo(len(out), node, path, parent, option, 0 if parent is None else out[parent].depth + 1, cond)
+            out.append(info)
+            if isinstance(node, DiscreteNode):
+                for i, (key, child) in enumerate(node.options.items()):
+                    if child is not None:
+                        visit(child, f"{path}.options.{key}", info.index, i)
+
+        visit(self.root, "root", None, None)
+        return out
+
+    @cached_property
+    def node_index(self) -> dict[str, int]:
+        """Node name -> index in :attr:`nodes`."""
+        return {info.name: info.index for info in self.nodes}
+
+    @property
+    def depth(self) -> int:
+        """Number of levels (a single node has depth 1)."""
+        return 1 + max(info.depth for info in self.nodes)
+
+    def to_space(self) -> gym.Space:
+        """The canonical gymnasium space: nested OneOf, a Box per continuous node, Discrete leaves."""
+        return node_space(self.root)
+
+    def to_graph(self) -> nx.DiGraph:
+        """A networkx view: one graph node per tree node (kind, size, depth, params), edges labelled
+        with the option name; parameterless options appear as graph nodes of kind ``none``."""
+        graph = nx.DiGraph(name=self.name)
+        for info in self.nodes:
+            node = info.node
+            graph.add_node(info.name, kind=node.kind, depth=info.depth, size=info.size, path=info.path)
+            if isinstance(node, ContinuousNode):
+                graph.nodes[info.name]["params"] = dict(node.params)
+                continue
+            for key, child in node.options.items():
+                if child is None and not node.is_leaf:
+                    leaf_id = f"{info.name}.{key}"
+                    graph.add_node(
+                        leaf_id, kind="none", depth=info.depth + 1, size=0, path=f"{info.path}.options.{key}"
+                    )
+                    graph.add_edge(info.name, leaf_id, option=key)
+                elif child is not None:
+                    graph.add_edge(info.name, child.name, option=key)
+        return graph
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain dict in the YAML form, loadable again by :func:`load_tree`."""
+        data = self.model_dump(mode="json", exclude_defaults=True)
+        if data["root"].get("name") == "action":
+            del data["root"]["name"]
+        _drop_default_names(data["root"])
+        return data
+
+    def to_yaml(self) -> str:
+        """YAML text, loadable again by :func:`load_tree` to an equal tree."""
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None)
+
+    def save(self, path: str | Path) -> None:
+        """Write the tree as YAML."""
+        Path(path).write_text(self.to_yaml())
+
+
+def _drop_default_names(node: dict[str, Any]) -> None:
+    for key, child in node.get("options", {}).items():
+        if child is not None:
+            if child.get("name") == key:
+                del child["name"]
+            _drop_default_names(child)
+
+
+def node_space(node: DiscreteNode | ContinuousNode) -> gym.Space:
+    """The canonical gymnasium space of one node and its subtree."""
+    if isinstance(node, ContinuousNode):
+        return gym.spaces.Box(node.low, node.high, dtype=np.float32)
+    if node.is_leaf:
+        return gym.spaces.Discrete(len(node.options))
+    return gym.spaces.OneOf(
+        [node_space(c) if c is not None else gym.spaces.Box(0.0, 0.0, (0,), np.float32) for c in node.options.values()]
+    )
+
+
+_KINDS = ("discrete", "continuous")
+
+
+def _tree_location(loc: tuple[int | str, ...]) -> list[str]:
+    """Turn a pydantic location into a tree path, dropping the discriminator tags pydantic inserts."""
+    out: list[str] = []
+    state = "tree_field"
+    for part in loc:
+        if state == "tag" and part in _KINDS:
+            state = "node_field"
+            continue
+        out.append(str(part))
+        if state == "tree_field" and part == "root":
+            state = "tag"
+        elif state in ("tag", "node_field"):
+            state = {"options": "option_key", "params": "param_key"}.get(str(part), "rest")
+        elif state == "option_key":
+            state = "tag"
+        elif state == "param_key":
+            state = "bounds"
+    return out
+
+
+def _format_errors(error: ValidationError, source: str) -> TreeError:
+    lines: list[str] = []
+    for e in error.errors():
+        loc = _tree_location(e["loc"])
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "union_tag_invalid":
+            msg = f"unknown node kind {e['input'].get('kind')!r}; expected 'discrete' or 'continuous'"
+        elif e["type"] == "union_tag_not_found":
+            msg = "missing 'kind'; expected 'discrete' or 'continuous'"
+        elif e["type"] == "extra_forbidden":
+            msg = f"unknown key {loc[-1]!r}"
+        elif e["type"] == "too_short" and loc[-1] in ("options", "params"):
+            msg = f"{loc[-1]} must not be empty"
+        elif len(loc) >= 3 and loc[-3] == "params":  # an item of a [low, high] pair
+            loc, msg = loc[:-1], "expected [low, high]: a list of two finite numbers"
+        elif len(loc) >= 2 and loc[-2] == "params" and e["type"] == "tuple_type":
+            msg = "expected [low, high]: a list of two finite numbers"
+        line = f"  {'.'.join(loc) or 'tree'}: {msg}"
+        if line not in lines:
+            lines.append(line)
+    return TreeError(f"invalid action tree ({source}):\n" + "\n".join(lines))
+
+
+def load_tree(source: ActionTree | dict[str, Any] | str | Path) -> ActionTree:
+    """Load an action tree from an :class:`ActionTree`, a dict, YAML text, or a path to a YAML file.
+
+    Raises:
+        TreeError: the tree is malformed; the message names each offending path and what was expected.
+        FileNotFoundError: ``source`` looks like a path to a file that does not exist.
+    """
+    if isinstance(source, ActionTree):
+        return source
+    origin = "dict"
+    if isinstance(source, Path) or (
+        isinstance(source, str) and "\n" not in source and source.endswith((".yaml", ".yml"))
+    ):
+        path = Path(source)
+        if not path.is_file():
+            raise FileNotFoundError(f"action tree file not found: {path}")
+        source, origin = path.read_text(), str(path)
+    if isinstance(source, str):
+        origin = origin if origin != "dict" else "YAML text"
+        try:
+            source = yaml.safe_load(source)
+        except yaml.YAMLError as exc:
+            raise TreeError(f"invalid action tree ({origin}): not valid YAML: {exc}") from None
+    if not isinstance(source, dict):
+        raise TreeError(
+            f"invalid action tree ({origin}): expected a mapping with 'name' and 'root', got {type(source).__name__}"
+        )
+    try:
+        return ActionTree.model_validate(source)
+    except ValidationError as exc:
+        raise _format_errors(exc, origin) from None

@@ -1,0 +1,88 @@
+"""Env handling shared by training, evaluation and the baselines: resolving what the user passed into a
+gymnasium vector env with an explicit autoreset mode, and reading episode ends from its infos."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
+
+EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
+
+
+class NonFiniteError(ValueError):
+    """An observation, reward or loss is NaN or infinite; training stops instead of learning from it."""
+
+
+def env_name(env: EnvLike) -> str:
+    """A readable name for messages: the env id where there is one."""
+    if isinstance(env, str):
+        return env
+    spec = getattr(env, "spec", None)
+    if isinstance(spec, gym.envs.registration.EnvSpec):
+        return spec.id
+    return getattr(env, "__name__", type(env).__name__)
+
+
+def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> tuple[VectorEnv, bool]:
+    """A vector env of ``n_envs`` copies of ``env``, and whether hierac made it (and so should close it).
+
+    Envs that hierac makes use ``AutoresetMode.SAME_STEP``: the final observation of an episode arrives in
+    ``info["final_obs"]`` and no extra reset transition is ever produced. A ``VectorEnv`` passed in is used as
+    it is, in ``NEXT_STEP`` or ``SAME_STEP`` mode.
+
+    Args:
+        env: an env id, a zero-argument callable returning an env, a ``gymnasium.Env`` (copied through its
+            ``spec`` when ``n_envs > 1``), or a ``gymnasium.vector.VectorEnv``.
+    """
+    if isinstance(env, VectorEnv):
+        mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(
+                f"vector env {env_name(env)!r} has autoreset mode {mode}; hierac needs NEXT_STEP or SAME_STEP"
+            )
+        return env, False
+    if isinstance(env, str):
+        fns = [lambda: gym.make(env)] * n_envs
+    elif isinstance(env, gym.Env):
+        if n_envs > 1 and env.spec is None:
+            raise ValueError(
+                f"{n_envs} copies of env {env_name(env)!r} are needed but it has no spec to copy it from; "
+                "pass an env id or a zero-argument callable instead, or n_envs=1"
+            )
+        fns = [lambda: env] + [lambda: gym.make(env.spec)] * (n_envs - 1)
+    elif callable(env):
+        fns = [env] * n_envs
+    else:
+        raise TypeError(f"env must be an env id, a callable, a gymnasium.Env or a VectorEnv; got {type(env).__name__}")
+    if vectorization == "async" and n_envs > 1:
+        return AsyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP), True
+    return SyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP), not isinstance(env, gym.Env)
+
+
+def autoreset_mode(envs: VectorEnv) -> AutoresetMode:
+    return envs.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
+
+
+def check_finite(what: str, values: np.ndarray, env: str, step: int) -> None:
+    """Raise :class:`NonFiniteError` naming the env and the offending entries if ``values`` is not finite."""
+    finite = np.isfinite(values)
+    if not finite.all():
+        bad = np.argwhere(~finite)[:5].tolist()
+        raise NonFiniteError(
+            f"env {env!r} returned a non-finite {what} at step {step} (indices [env, ...] {bad}); "
+            "hierac does not train on NaN or inf: fix the env or wrap it"
+        )
+
+
+def episode_success(info: dict[str, Any], done: np.ndarray, mode: AutoresetMode) -> np.ndarray | None:
+    """``info["success"]`` of the envs whose episode ended at this step; None if the env does not report it."""
+    source = info.get("final_info", {}) if mode == AutoresetMode.SAME_STEP else info
+    success = source.get("success")
+    if success is None:
+        return None
+    present = source.get("_success", np.ones(done.shape, dtype=bool))
+    return np.asarray(success, dtype=bool) & present & done

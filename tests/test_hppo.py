@@ -1,0 +1,168 @@
+"""H-PPO maths: GAE, the per-node ratios, gradients of inactive and masked nodes."""
+
+import numpy as np
+import pytest
+import torch
+
+import contextual
+from hierac import HPPOConfig, HybridActorCritic, Trainer, compute_gae, load_tree
+from hierac import hppo
+
+
+def test_gae_analytic_with_termination_and_truncation():
+    gamma = 0.9
+    rewards = np.ones((3, 1), np.float32)
+    zeros = np.zeros((3, 1), np.float32)
+    # no episode end, V = 0, lambda = 1: the advantage is the discounted return
+    adv, ret = compute_gae(rewards, zeros, zeros, zeros, zeros, gamma, 1.0)
+    np.testing.assert_allclose(adv[:, 0], [1 + 0.9 + 0.81, 1 + 0.9, 1], rtol=1e-6)
+    np.testing.assert_allclose(ret, adv)
+    # terminated at t=1: no bootstrap, chain cut
+    ended = np.array([[0], [1], [0]], np.float32)
+    adv, _ = compute_gae(rewards, zeros, np.full((3, 1), 5.0, np.float32), ended, ended, gamma, 1.0)
+    np.testing.assert_allclose(adv[:, 0], [1 + 0.9 * 5 - 0 + 0.9 * (1 - 0) * 1, 1, 1 + 0.9 * 5], rtol=1e-6)
+    # truncated at t=1 with V(final obs) = 5: bootstrap, chain cut
+    next_values = np.array([[0], [5], [0]], np.float32)
+    adv, _ = compute_gae(rewards, zeros, next_values, zeros, ended, gamma, 1.0)
+    np.testing.assert_allclose(adv[:, 0], [1 + 0.9 * 5.5, 1 + 0.9 * 5, 1], rtol=1e-6)
+    # lambda = 0: one-step TD errors
+    values = np.array([[1.0], [2.0], [3.0]], np.float32)
+    next_values = np.array([[2.0], [3.0], [4.0]], np.float32)
+    adv, ret = compute_gae(rewards, values, next_values, zeros, zeros, gamma, 0.0)
+    np.testing.assert_allclose(adv[:, 0], 1 + 0.9 * next_values[:, 0] - values[:, 0], rtol=1e-6)
+    np.testing.assert_allclose(ret, adv + values, rtol=1e-6)
+
+
+def _gae_by_sums(rewards, values, next_values, terminated, done, gamma, lam):
+    """A_t = sum_k (gamma lambda)^k delta_{t+k}, summed until the episode ends: a plain double loop."""
+    T, N = rewards.shape
+    out = np.zeros((T, N))
+    for n in range(N):
+        for t in range(T):
+            total, weight = 0.0, 1.0
+            for k in range(t, T):
+                delta = rewards[k, n] + gamma * next_values[k, n] * (1 - terminated[k, n]) - values[k, n]
+                total += weight * delta
+                if done[k, n]:
+                    break
+                weight *= gamma * lam
+            out[t, n] = total
+    return out
+
+
+def test_gae_matches_a_plain_loop_with_random_episode_ends():
+    rng = np.random.default_rng(0)
+    T, N = 40, 5
+    rewards, values, next_values = (rng.normal(size=(T, N)).astype(np.float32) for _ in range(3))
+    terminated = (rng.random((T, N)) < 0.1).astype(np.float32)
+    truncated = (rng.random((T, N)) < 0.1).astype(np.float32)
+    done = np.maximum(terminated, truncated)
+    adv, _ = compute_gae(rewards, values, next_values, terminated, done, 0.97, 0.9)
+    np.testing.assert_allclose(adv, _gae_by_sums(rewards, values, next_values, terminated, done, 0.97, 0.9),
+                               rtol=1e-4, atol=1e-5)  # fmt: skip
+
+
+def _trainer(**config):
+    return Trainer(contextual.THREE_LEVEL_TREE, contextual.ThreeLevelOneOf, seed=0,
+                   config=HPPOConfig(n_envs=4, n_steps=64, **config))  # fmt: skip
+
+
+@pytest.mark.parametrize("ratio", ["per_node", "joint"])
+def test_ratio_is_exactly_one_on_the_first_minibatch(ratio):
+    trainer = _trainer(ratio=ratio)
+    for _ in range(3):  # also after updates have changed the policy
+        diagnostics = hppo.update(trainer.policy, trainer.optimizer, trainer.collect(), trainer.config)
+        assert diagnostics["first_ratio_max_dev"] == 0.0
+        assert diagnostics["ratio_max_dev"] > 0.0  # later minibatches did move the policy
+    trainer.close()
+
+
+def _loss_and_grads(policy, batch, config):
+    policy.zero_grad()
+    ent = torch.full((len(policy.tree.nodes),), 0.01)
+    loss, _ = hppo.hppo_loss(policy, batch, config, ent)
+    loss.backward()
+    return loss.detach(), {name: p.grad for name, p in policy.named_parameters()}
+
+
+def test_inactive_nodes_get_no_gradient_and_never_enter_a_ratio():
+    trainer = _trainer()
+    batch = trainer.collect()
+    index = torch.nonzero(batch.discrete[:, 0] == 0).squeeze(-1)  # steps where the root chose "move"
+    mb = batch.select(index)
+    layout = trainer.policy.layout
+    pick, wait_branch = layout.tree.node_index["pick"], layout.tree.node_index["move"]
+    loss, grads = _loss_and_grads(trainer.policy, mb, trainer.config)
+    # "pick" was never on the executed path in this minibatch: exactly zero gradient on its head
+    assert all(g is None or torch.count_nonzero(g) == 0 for n, g in grads.items() if n.startswith("heads.pick."))
+    assert any(torch.count_nonzero(g) > 0 for n, g in grads.items() if n.startswith("heads.move."))
+    # garbage old log-probs of inactive nodes change nothing: they never enter a ratio
+    active = trainer.policy(mb.obs, mb.masks, mb.discrete, mb.continuous).active
+    assert not active[:, pick].any() and active[:, wait_branch].all()
+    corrupted = mb._replace(log_prob=torch.where(active, mb.log_prob, torch.full_like(mb.log_prob, float("nan"))))
+    loss2, grads2 = _loss_and_grads(trainer.policy, corrupted, trainer.config)
+    assert torch.isfinite(loss2) and loss2 == loss
+    for name, g in grads.items():
+        if g is not None:
+            assert torch.equal(g, grads2[name]), name
+    trainer.close()
+
+
+TREE = load_tree(contextual.THREE_LEVEL_TREE)
+
+
+def test_masked_options_are_never_sampled_and_their_logits_get_no_gradient():
+    torch.manual_seed(0)
+    policy = HybridActorCritic(TREE, 5, HPPOConfig())
+    obs = torch.randn(4000, 5)
+    masks = torch.ones(4000, policy.layout.n_mask, dtype=torch.bool)
+    root = policy.layout.mask_slices["action"]
+    masks[:2000, root.start + 1] = False  # "wait" masked in the first half
+    masks[2000:, root.start] = False  # "move" masked in the second half
+    out = policy(obs, masks)
+    choice = out.discrete[:, 0]
+    assert not (choice[:2000] == 1).any() and not (choice[2000:] == 0).any()
+    assert (choice[:2000] == 0).any() and (choice[2000:] == 1).any()
+    greedy = policy(obs, masks, deterministic=True).discrete[:, 0]
+    assert not (greedy[:2000] == 1).any() and not (greedy[2000:] == 0).any()
+    # the masked option contributes nothing to the entropy and its logit gets no gradient
+    logits = policy.heads["action"].logits(policy.encoder(obs[:1])).detach().requires_grad_(True)
+    masked = logits.masked_fill(~masks[:1, root], -1e8)
+    log_probs = torch.log_softmax(masked, -1)
+    (-(log_probs.exp() * log_probs).sum()).backward()
+    assert logits.grad[0, 1] == 0.0 and logits.grad[0, 0] != 0.0
+
+
+def test_per_node_and_joint_ratio_agree_on_a_one_node_tree():
+    tree = load_tree("name: one\nroot: {kind: discrete, options: {a: null, b: null, c: null}}")
+    torch.manual_seed(0)
+    policy = HybridActorCritic(tree, 3, HPPOConfig())
+    obs = torch.randn(64, 3)
+    with torch.no_grad():
+        out = policy(obs)
+    batch = hppo.Batch(obs=obs, masks=None, discrete=out.discrete, continuous=out.continuous,
+                       log_prob=out.log_prob - 0.3 * torch.rand_like(out.log_prob), values=out.value,
+                       advantages=torch.randn(64), returns=torch.randn(64), valid=torch.ones(64, dtype=torch.bool))  # fmt: skip
+    ent = torch.zeros(1)
+    per_node, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
+    joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)
+    torch.testing.assert_close(per_node, joint)
+
+
+def test_per_node_ratio_differs_from_joint_when_nodes_move_apart():
+    torch.manual_seed(0)
+    policy = HybridActorCritic(TREE, 5, HPPOConfig())
+    obs = torch.randn(256, 5)
+    with torch.no_grad():
+        out = policy(obs)
+    shift = torch.zeros_like(out.log_prob)
+    shift[:, 1:] = 0.5  # children's old log-probs differ: the joint ratio multiplies them, per-node does not
+    batch = hppo.Batch(obs=obs, masks=None, discrete=out.discrete, continuous=out.continuous,
+                       log_prob=out.log_prob - shift, values=out.value, advantages=torch.randn(256),
+                       returns=torch.randn(256), valid=torch.ones(256, dtype=torch.bool))  # fmt: skip
+    ent = torch.zeros(len(TREE.nodes))
+    _, diag = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
+    per_node, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
+    joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)
+    assert not torch.isclose(per_node, joint)
+    assert diag["approx_kl"][0] == 0.0 and diag["approx_kl"][1] > 0.0  # the root's own ratio is 1

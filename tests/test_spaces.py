@@ -1,0 +1,158 @@
+"""The gymnasium bridge: codec round trips per convention, mismatch errors, inferred trees, masks."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from hierac import TreeSpaceMismatch, infer_tree, load_tree, make_codec
+from hierac.spaces import ConcatCodec, Layout, OneOfCodec, TupleCodec
+
+MOVING = load_tree("""
+name: moving
+root:
+  kind: discrete
+  options:
+    accelerate: {kind: continuous, params: {power: [0.0, 1.0]}}
+    turn: {kind: continuous, params: {direction: [-1.0, 1.0]}}
+    brake: null
+""")
+
+THREE = load_tree("""
+name: three
+root:
+  kind: discrete
+  options:
+    move:
+      kind: discrete
+      options:
+        dash: {kind: continuous, params: {power: [0, 100], direction: [-180, 180]}}
+        turn: {kind: continuous, params: {direction: [-180, 180]}}
+    wait: null
+    shoot: {kind: discrete, options: {left: null, centre: null, right: null}}
+""")
+
+TUPLE_SPACE = spaces.Tuple(
+    (
+        spaces.Discrete(3),
+        spaces.Tuple(
+            (spaces.Box(0.0, 1.0, (1,), np.float32), spaces.Box(-1.0, 1.0, (1,), np.float32), spaces.Box(0, 0, (0,)))
+        ),
+    )
+)
+CONCAT_SPACE = spaces.Tuple(
+    (spaces.Discrete(3), spaces.Box(np.array([0, -1], np.float32), np.array([1, 1], np.float32)))
+)
+
+
+def _equal(a, b):
+    if isinstance(a, tuple):
+        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
+    return np.allclose(a, b, atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("tree", "space", "cls"),
+    [(MOVING, MOVING.to_space(), OneOfCodec), (THREE, THREE.to_space(), OneOfCodec),
+     (MOVING, TUPLE_SPACE, TupleCodec), (MOVING, CONCAT_SPACE, ConcatCodec)],
+)  # fmt: skip
+def test_codec_is_chosen_by_shape_and_round_trips(tree, space, cls):
+    codec = make_codec(tree, space)
+    assert type(codec) is cls
+    assert cls.space_for(tree) == space
+    space.seed(0)
+    for _ in range(50):
+        action = space.sample()
+        discrete, continuous = codec.decode(action)
+        assert np.all(np.abs(continuous) <= 1.0 + 1e-6)
+        again = codec.encode(discrete, continuous)
+        assert space.contains(again)
+        if cls is OneOfCodec:
+            assert _equal(again, action)
+        else:  # the chosen option and every option's parameters survive
+            assert again[0] == action[0] and _equal(again[1], action[1])
+
+
+def test_encode_rescales_and_clips_raw_samples():
+    codec = make_codec(MOVING, MOVING.to_space())
+    # accelerate with a raw sample far outside [-1, 1]: clipped to the upper bound 1.0
+    action = codec.encode(np.array([0]), np.array([7.0, 0.0], np.float32))
+    assert action[0] == 0 and action[1][0] == pytest.approx(1.0)
+    action = codec.encode(np.array([1]), np.array([0.0, 0.0], np.float32))
+    assert action[0] == 1 and action[1][0] == pytest.approx(0.0)  # the middle of [-1, 1]
+    action = codec.encode(np.array([2]), np.array([0.3, 0.5], np.float32))
+    assert action[0] == 2 and action[1].shape == (0,)
+
+
+def test_encode_batch_gives_what_a_vector_env_accepts():
+    env = gym.vector.SyncVectorEnv([lambda: _Echo(TUPLE_SPACE)] * 3)
+    codec = make_codec(MOVING, env.single_action_space)
+    actions = codec.encode_batch(np.array([[0], [1], [2]]), np.zeros((3, 2), np.float32))
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(actions)
+    assert list(info["choice"]) == [0, 1, 2]
+
+
+class _Echo(gym.Env):
+    observation_space = spaces.Box(0, 1, (1,), np.float32)
+
+    def __init__(self, action_space):
+        self.action_space = action_space
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        assert self.action_space.contains(action), action
+        return np.zeros(1, np.float32), 0.0, False, False, {"choice": int(action[0])}
+
+
+def test_mismatch_names_the_node_and_both_shapes():
+    wrong_box = spaces.OneOf([spaces.Box(0.0, 2.0, (1,), np.float32), spaces.Box(-1.0, 1.0, (1,), np.float32),
+                              spaces.Box(0, 0, (0,))])  # fmt: skip
+    with pytest.raises(TreeSpaceMismatch, match=r"node 'accelerate' \(root.options.accelerate, continuous\)") as e:
+        make_codec(MOVING, wrong_box)
+    assert "Box(0.0, 1.0, (1,), float32)" in str(e.value) and "Box(0.0, 2.0, (1,), float32)" in str(e.value)
+    with pytest.raises(TreeSpaceMismatch, match=r"node 'action' .* the tree gives OneOf\(.*\), the env has OneOf"):
+        make_codec(MOVING, spaces.OneOf([spaces.Box(0, 1, (1,))] * 2))
+    with pytest.raises(TreeSpaceMismatch, match="option 'brake' .* parameterless"):
+        make_codec(MOVING, spaces.OneOf([spaces.Box(0.0, 1.0, (1,), np.float32),
+                                         spaces.Box(-1.0, 1.0, (1,), np.float32), spaces.Discrete(2)]))  # fmt: skip
+    with pytest.raises(TreeSpaceMismatch, match="not two-level"):
+        make_codec(THREE, TUPLE_SPACE)
+    with pytest.raises(TreeSpaceMismatch, match="concatenated in option order"):
+        make_codec(MOVING, spaces.Tuple((spaces.Discrete(3), spaces.Box(-1, 1, (3,), np.float32))))
+    with pytest.raises(TreeSpaceMismatch, match="no known convention"):
+        make_codec(MOVING, spaces.MultiBinary(3))
+
+
+def test_inferred_trees_fit_their_spaces():
+    for space in (THREE.to_space(), TUPLE_SPACE, spaces.Discrete(4), spaces.Box(-2, 2, (3,), np.float32)):
+        tree = infer_tree(space)
+        codec = make_codec(tree, space)
+        assert codec.space_for(tree) == space
+    tree = infer_tree(THREE.to_space())
+    assert [n.name for n in tree.nodes] == ["action", "action_0", "action_0_0", "action_0_1", "action_2"]
+    with pytest.raises(TreeSpaceMismatch, match="ambiguous; pass a tree"):
+        infer_tree(CONCAT_SPACE)
+    with pytest.raises(TreeSpaceMismatch, match="finite"):
+        infer_tree(spaces.Box(-np.inf, np.inf, (2,)))
+
+
+def test_masks_from_vector_info():
+    layout = Layout(THREE)
+    assert layout.mask_slices == {"action": slice(0, 3), "move": slice(3, 5), "shoot": slice(5, 8)}
+    info = {"action_masks": {"action": np.array([[True, False, True], [True, True, True]]),
+                             "_action": np.array([True, False])}}  # fmt: skip
+    masks = layout.masks_from_info(info, 2)
+    assert masks.shape == (2, 8)
+    assert masks[0].tolist() == [True, False, True] + [True] * 5
+    assert masks[1].all()  # env 1 did not report a mask
+    assert layout.masks_from_info({}, 2) is None
+    with pytest.raises(TreeSpaceMismatch, match="'kick', which is not a discrete node"):
+        layout.masks_from_info({"action_masks": {"kick": np.ones((2, 2), bool)}}, 2)
+    with pytest.raises(TreeSpaceMismatch, match="has 2 entries; node 'action' has 3"):
+        layout.masks_from_info({"action_masks": {"action": np.ones((2, 2), bool)}}, 2)
+    with pytest.raises(ValueError, match="masks out every option"):
+        layout.masks_from_info({"action_masks": {"move": np.zeros((2, 2), bool)}}, 2)
