@@ -1,0 +1,72 @@
+"""Raw single-process steps per second of every bundled env, through ``gymnasium.make``.
+
+Each env is built with ``gymnasium.make`` (so the registered TimeLimit, OrderEnforcing and
+PassiveEnvChecker wrappers are timed too) and stepped with random valid actions sampled before the clock
+starts; the resets at episode ends are inside the timed loop. An id whose module fails to import is
+skipped with the reason.
+
+Run from the repository root::
+
+    python benchmarks/env_speed.py --steps 200000
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+
+import gymnasium as gym
+import hierac_envs  # noqa: F401  (registers the ids)
+
+ENV_IDS = (
+    "hierac_envs/CatchingPoint-v0",
+    "hierac_envs/Moving-v0",
+    "hierac_envs/ChaseAttack-v0",
+    "hierac_envs/HalfFieldFootball-v0",
+    "hierac_envs/Football3Level-v0",
+)
+N_PRESAMPLED = 4096  # distinct actions, cycled through
+
+
+def steps_per_second(env_id: str, steps: int, seed: int) -> tuple[float, int]:
+    """Times ``steps`` env steps (resets included); returns (steps per second, episodes finished)."""
+    env = gym.make(env_id)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(N_PRESAMPLED)]
+    env.reset(seed=seed)
+    episodes = 0
+    step = env.step
+    start = time.perf_counter()
+    for i in range(steps):
+        _, _, terminated, truncated, _ = step(actions[i % N_PRESAMPLED])
+        if terminated or truncated:
+            env.reset()
+            episodes += 1
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed, episodes
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=200_000, help="timed steps per env")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the env and of the action sampling")
+    parser.add_argument("--ids", nargs="*", default=list(ENV_IDS), help="env ids to time")
+    args = parser.parse_args()
+
+    print(f"python {platform.python_version()}, gymnasium {gym.__version__}, {platform.machine()}")
+    print(f"{'env id':<36} {'steps/s':>10} {'episodes':>9}")
+    for env_id in args.ids:
+        try:
+            rate, episodes = steps_per_second(env_id, args.steps, args.seed)
+        except (ImportError, gym.error.Error) as error:  # a task still being written, or not installed
+            print(f"{env_id:<36} {'skipped':>10}  ({type(error).__name__}: {error})")
+            continue
+        print(f"{env_id:<36} {rate:>10,.0f} {episodes:>9}")
+    print("command: python " + " ".join(sys.argv))
+
+
+if __name__ == "__main__":
+    main()
