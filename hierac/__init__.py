@@ -1,12 +1,12 @@
 """hierac: hybrid actor-critic RL (H-PPO) for parameterized and hierarchical action spaces.
 
-    import hierac
-    tree = hierac.load_tree("action_trees/moving.yaml")
-    agent = hierac.train(tree, "hierac_envs/Moving-v0", total_steps=200_000, seed=0)
-    print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
+import hierac
+tree = hierac.load_tree("action_trees/moving.yaml")
+agent = hierac.train(tree, "hierac_envs/Moving-v0", total_steps=200_000, seed=0)
+print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
 """
 
-from hierac.agent import Agent, load_agent
+from hierac.agent import AGENTS, Agent, BaseAgent, load_agent, register_agent
 from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
 from hierac.heads import HEADS, Head, register_head
 from hierac.hppo import compute_gae
@@ -19,11 +19,13 @@ from hierac.vector import NonFiniteError
 __version__ = "0.1.0"
 
 __all__ = [
+    "AGENTS",
     "CODECS",
     "HEADS",
     "PAPER_HIDDEN_SIZES",
     "ActionTree",
     "Agent",
+    "BaseAgent",
     "Codec",
     "ContinuousNode",
     "DiscreteNode",
@@ -40,6 +42,7 @@ __all__ = [
     "load_config",
     "load_tree",
     "make_codec",
+    "register_agent",
     "register_head",
     "train",
 ]

@@ -6,7 +6,7 @@ import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -15,21 +15,11 @@ import torch
 from hierac.config import HPPOConfig
 from hierac.normalization import RunningMeanStd
 from hierac.policy import HybridActorCritic, PolicyOutput
-from hierac.spaces import CODECS, Codec, make_codec
+from hierac.spaces import CODECS, Codec, Layout, make_codec
 from hierac.tree import ActionTree, load_tree
 from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
 
 FORMAT = "hierac-agent/1"
-
-
-def observation_size(space: gym.Space, env: str) -> int:
-    """The flat size of a ``Box`` observation space (other spaces: wrap the env in FlattenObservation)."""
-    if not isinstance(space, gym.spaces.Box):
-        raise TypeError(
-            f"env {env!r} has observation space {space!r}; hierac needs a Box: wrap the env in "
-            "gymnasium.wrappers.FlattenObservation"
-        )
-    return int(np.prod(space.shape))
 
 
 def atomic_save(obj: Any, path: str | Path) -> Path:
@@ -49,21 +39,22 @@ def atomic_save(obj: Any, path: str | Path) -> Path:
     return path
 
 
-class Agent:
-    """An H-PPO policy with everything needed to act: tree, codec, observation statistics and config.
+class BaseAgent:
+    """What every trained agent shares (H-PPO and the baselines): a tree, the codec of the convention it was
+    trained with, :meth:`act`, :meth:`evaluate`, :meth:`save` and loading through :func:`load_agent`.
 
-    Use :meth:`act` in a gymnasium loop (``action = agent.act(obs, info)``), :meth:`evaluate` for statistics,
-    :meth:`save` and :func:`load_agent` to keep it.
+    Subclasses set ``algo``, implement :meth:`act_batch`, and extend :meth:`state_dict` and
+    :meth:`_load_state` with their own weights; registering in :data:`AGENTS` makes them loadable.
     """
 
-    def __init__(self, tree: ActionTree, obs_size: int, config: HPPOConfig, codec: str = "oneof"):
+    algo: ClassVar[str]
+
+    def __init__(self, tree: ActionTree, obs_size: int, codec: str = "oneof"):
         self.tree = tree
-        self.config = config
         self.obs_size = obs_size
         self.codec_name = codec
-        self.policy = HybridActorCritic(tree, obs_size, config)
-        self.obs_rms = RunningMeanStd((obs_size,))
-        self.history: list[dict[str, float]] = []  # per-update training metrics, filled by hierac.train
+        self.layout = Layout(tree)
+        self.history: list[dict[str, float]] = []  # per-update training metrics, filled by the trainer
         codec_cls = CODECS[codec]
         self.codec = codec_cls(tree, codec_cls.space_for(tree))
 
@@ -71,26 +62,20 @@ class Agent:
         """The codec for an env's action space; raises TreeSpaceMismatch if the tree does not fit it."""
         return self.codec if space == self.codec.space else make_codec(self.tree, space, type(self.codec))
 
-    def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """Flatten to (B, obs_size) and apply the frozen observation statistics."""
-        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
-        if not self.config.norm_obs:
-            return obs
-        return self.obs_rms.normalize(obs, self.config.obs_clip)
-
-    @torch.no_grad()
-    def policy_step(self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool) -> PolicyOutput:
-        """One batched forward pass on normalised ``obs``."""
-        mask_t = None if masks is None else torch.from_numpy(masks)
-        return self.policy(torch.from_numpy(obs), mask_t, deterministic=deterministic)
+    def act_batch(
+        self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Flat action rows ``(discrete (B, n_discrete), continuous (B, n_continuous))`` for raw ``obs``."""
+        raise NotImplementedError
 
     def act(self, obs: np.ndarray, info: dict[str, Any] | None = None, deterministic: bool = True) -> Any:
         """An action for one observation, in the env's format (the canonical ``OneOf`` unless trained with
         another convention). ``info`` from the env's last ``reset``/``step`` supplies ``action_masks``."""
         given = (info or {}).get("action_masks") or {}
         batched = {"action_masks": {name: np.asarray(value)[None] for name, value in given.items()}}
-        out = self.policy_step(self.normalize(obs), self.policy.layout.masks_from_info(batched, 1), deterministic)
-        return self.codec.encode(out.discrete[0].numpy(), out.continuous[0].numpy())
+        discrete, continuous = self.act_batch(np.asarray(obs)[None], self.layout.masks_from_info(batched, 1),
+                                              deterministic)  # fmt: skip
+        return self.codec.encode(discrete[0], continuous[0])
 
     def evaluate(
         self,
@@ -128,10 +113,8 @@ class Agent:
         step = 0
         while (finished < quota).any():
             check_finite("observation", np.asarray(obs), env_name(envs), step)
-            out = self.policy_step(self.normalize(obs), self.policy.layout.masks_from_info(info, n), deterministic)
-            obs, reward, terminated, truncated, info = envs.step(
-                codec.encode_batch(out.discrete.numpy(), out.continuous.numpy())
-            )
+            discrete, continuous = self.act_batch(obs, self.layout.masks_from_info(info, n), deterministic)
+            obs, reward, terminated, truncated, info = envs.step(codec.encode_batch(discrete, continuous))
             valid = ~prev_done if mode == gym.vector.AutoresetMode.NEXT_STEP else np.ones(n, dtype=bool)
             ret += reward * valid
             length += valid
@@ -158,24 +141,66 @@ class Agent:
 
     def state_dict(self) -> dict[str, Any]:
         """Everything to rebuild the agent, as plain types and tensors (loadable with ``weights_only=True``)."""
-        return {
-            "format": FORMAT,
-            "tree": self.tree.to_dict(),
-            "config": self.config.model_dump(mode="json"),
-            "codec": self.codec_name,
-            "obs_size": self.obs_size,
-            "policy": self.policy.state_dict(),
-            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
-        }
+        return {"format": FORMAT, "algo": self.algo, "tree": self.tree.to_dict(), "codec": self.codec_name,
+                "obs_size": self.obs_size}  # fmt: skip
 
     def save(self, path: str | Path) -> Path:
         """Write the agent to ``path`` atomically (a crash never leaves a half-written file)."""
         return atomic_save(self.state_dict(), path)
 
     @classmethod
+    def from_state_dict(cls, state: dict[str, Any]) -> BaseAgent:
+        raise NotImplementedError
+
+
+AGENTS: dict[str, type[BaseAgent]] = {}
+
+
+def register_agent(cls: type[BaseAgent]) -> type[BaseAgent]:
+    """Class decorator: make agents of ``cls.algo`` loadable by :func:`load_agent`."""
+    AGENTS[cls.algo] = cls
+    return cls
+
+
+@register_agent
+class Agent(BaseAgent):
+    """An H-PPO policy: the hybrid actor-critic, observation statistics and config."""
+
+    algo = "hppo"
+
+    def __init__(self, tree: ActionTree, obs_size: int, config: HPPOConfig, codec: str = "oneof"):
+        super().__init__(tree, obs_size, codec)
+        self.config = config
+        self.policy = HybridActorCritic(tree, obs_size, config)
+        self.obs_rms = RunningMeanStd((obs_size,))
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """Flatten to (B, obs_size) and apply the frozen observation statistics."""
+        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
+        if not self.config.norm_obs:
+            return obs
+        return self.obs_rms.normalize(obs, self.config.obs_clip)
+
+    @torch.no_grad()
+    def policy_step(self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool) -> PolicyOutput:
+        """One batched forward pass on normalised ``obs``."""
+        mask_t = None if masks is None else torch.from_numpy(masks)
+        return self.policy(torch.from_numpy(obs), mask_t, deterministic=deterministic)
+
+    def act_batch(self, obs, masks, deterministic=True):
+        out = self.policy_step(self.normalize(obs), masks, deterministic)
+        return out.discrete.numpy(), out.continuous.numpy()
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            **super().state_dict(),
+            "config": self.config.model_dump(mode="json"),
+            "policy": self.policy.state_dict(),
+            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
+        }
+
+    @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> Agent:
-        if state.get("format") != FORMAT:
-            raise ValueError(f"not a hierac agent file (format {state.get('format')!r}, expected {FORMAT!r})")
         agent = cls(load_tree(state["tree"]), int(state["obs_size"]), HPPOConfig(**state["config"]), state["codec"])
         agent.policy.load_state_dict(state["policy"])
         agent.obs_rms.load_state_dict({k: v.numpy() if torch.is_tensor(v) else v for k, v in state["obs_rms"].items()})
@@ -187,4 +212,9 @@ def load_agent(path: str | Path) -> Agent:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"agent file not found: {path}")
-    return Agent.from_state_dict(torch.load(path, weights_only=True, map_location="cpu"))
+    state = torch.load(path, weights_only=True, map_location="cpu")
+    if not isinstance(state, dict) or state.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a hierac agent file (expected format {FORMAT!r})")
+    if state["algo"] not in AGENTS:
+        raise ValueError(f"{path} holds an agent of unknown algorithm {state['algo']!r}; known: {sorted(AGENTS)}")
+    return AGENTS[state["algo"]].from_state_dict(state)

@@ -14,12 +14,13 @@ import torch
 from gymnasium.vector import AutoresetMode
 
 from hierac import hppo
-from hierac.agent import Agent, observation_size
+from hierac.agent import Agent, BaseAgent
+from hierac.baselines import BASELINES
 from hierac.config import HPPOConfig, load_config
 from hierac.normalization import RunningMeanStd
-from hierac.spaces import Codec, infer_tree, make_codec
-from hierac.tree import ActionTree, load_tree
-from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
+from hierac.spaces import Codec
+from hierac.tree import ActionTree
+from hierac.vector import EnvLike, autoreset_mode, check_finite, episode_success, setup
 
 UpdateCallback = Callable[[dict[str, float]], bool | None]
 
@@ -57,16 +58,8 @@ class Trainer:
         codec: str | type[Codec] | None = None,
     ):
         self.config = config = load_config(config)
-        self.env_name = env_name(env)
-        self.envs, self._owns_envs = make_vector_env(env, config.n_envs, config.vectorization)
-        try:
-            obs_size = observation_size(self.envs.single_observation_space, self.env_name)
-            space = self.envs.single_action_space
-            self.tree = infer_tree(space, name=self.env_name) if tree is None else load_tree(tree)
-            self.codec = make_codec(self.tree, space, codec)  # a mismatch stops here, before any training
-        except Exception:
-            self.close()
-            raise
+        ready = setup(tree, env, config.n_envs, config.vectorization, codec)  # a mismatch stops here
+        self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
         if seed is not None:
             torch.manual_seed(seed)
         self.agent = Agent(self.tree, obs_size, config, self.codec.name)
@@ -218,11 +211,12 @@ def train(
     total_steps: int,
     seed: int | None = None,
     config: HPPOConfig | dict | str | Path | None = None,
+    algo: str = "hppo",
     codec: str | type[Codec] | None = None,
     verbose: int = 1,
     on_update: UpdateCallback | None = None,
-) -> Agent:
-    """Train an H-PPO agent on ``env`` with action tree ``tree``.
+) -> BaseAgent:
+    """Train an H-PPO agent (or a baseline, with ``algo``) on ``env`` with action tree ``tree``.
 
     Args:
         tree: an :class:`ActionTree`, a dict, YAML text or a YAML path; None infers one from the action space.
@@ -230,18 +224,24 @@ def train(
             through its spec when more than one env is needed), or a ``gymnasium.vector.VectorEnv``.
         total_steps: env steps to train for (rounded up to whole rollouts of ``n_envs * n_steps``).
         seed: seeds torch and the envs; the same seed gives the same run.
-        config: an :class:`HPPOConfig`, a dict of its fields, or a YAML path.
+        config: an :class:`HPPOConfig`, a dict of its fields, or a YAML path (for a baseline: its own config).
+        algo: ``"hppo"`` or a baseline of :data:`hierac.baselines.BASELINES`.
         codec: force an action-space convention (see :data:`hierac.spaces.CODECS`); default: automatic.
         verbose: 0 silent, 1 a progress line every few seconds.
         on_update: called with each update's metrics; returning False stops training.
 
     Returns:
-        The trained :class:`Agent`; its ``history`` holds the metrics of every update.
+        The trained agent (an :class:`Agent` for H-PPO); its ``history`` holds the metrics of every update.
 
     Raises:
         TreeSpaceMismatch: the tree does not fit the env's action space (before any training).
         NonFiniteError: an observation, reward or loss became NaN or infinite.
     """
+    if algo != "hppo":
+        if algo not in BASELINES:
+            raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
+        return BASELINES[algo](tree, env, total_steps=total_steps, seed=seed, config=config, codec=codec,
+                               verbose=verbose, on_update=on_update)  # fmt: skip
     trainer = Trainer(tree, env, seed=seed, config=config, codec=codec)
     try:
         return trainer.run(total_steps, verbose=verbose, on_update=on_update)

@@ -4,13 +4,64 @@ gymnasium vector env with an explicit autoreset mode, and reading episode ends f
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from pathlib import Path
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 
+from hierac.spaces import Codec, infer_tree, make_codec
+from hierac.tree import ActionTree, load_tree
+
 EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
+
+
+class Setup(NamedTuple):
+    """What a trainer needs from the user's tree and env, checked against each other."""
+
+    envs: VectorEnv
+    owns_envs: bool  # hierac made the vector env and closes it
+    tree: ActionTree
+    codec: Codec
+    obs_size: int
+    name: str  # the env's name for messages
+
+
+def setup(
+    tree: ActionTree | dict | str | Path | None,
+    env: EnvLike,
+    n_envs: int,
+    vectorization: str = "sync",
+    codec: str | type[Codec] | None = None,
+) -> Setup:
+    """Make the vector env, load (or infer) the tree and pick the codec; a mismatch raises before any step.
+
+    Raises:
+        TreeSpaceMismatch: the tree does not fit the env's action space.
+        TypeError: the observation space is not a ``Box``.
+    """
+    envs, owned = make_vector_env(env, n_envs, vectorization)
+    name = env_name(env)
+    try:
+        obs_size = observation_size(envs.single_observation_space, name)
+        space = envs.single_action_space
+        tree = infer_tree(space, name=name) if tree is None else load_tree(tree)
+        return Setup(envs, owned, tree, make_codec(tree, space, codec), obs_size, name)
+    except Exception:
+        if owned:
+            envs.close()
+        raise
+
+
+def observation_size(space: gym.Space, env: str) -> int:
+    """The flat size of a ``Box`` observation space (other spaces: wrap the env in FlattenObservation)."""
+    if not isinstance(space, gym.spaces.Box):
+        raise TypeError(
+            f"env {env!r} has observation space {space!r}; hierac needs a Box: wrap the env in "
+            "gymnasium.wrappers.FlattenObservation"
+        )
+    return int(np.prod(space.shape))
 
 
 class NonFiniteError(ValueError):

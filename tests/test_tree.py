@@ -147,5 +147,6 @@ def test_public_names_are_exported_and_exist():
     for name in hierac.__all__:
         assert hasattr(hierac, name), name
     public = {n for n in dir(hierac) if not n.startswith("_")}
-    modules = {"agent", "config", "heads", "hppo", "normalization", "policy", "spaces", "train", "tree", "vector"}
+    modules = {"agent", "baselines", "config", "heads", "hppo", "normalization", "policy", "spaces", "train", "tree",
+               "vector"}  # fmt: skip
     assert public - set(hierac.__all__) - modules == set()
