@@ -18,10 +18,13 @@ from hierac.agent import Agent, BaseAgent
 from hierac.baselines import BASELINES
 from hierac.config import HPPOConfig, load_config
 from hierac.normalization import RunningMeanStd
+from hierac.progress import Progress, TensorBoardLogger
+from hierac.runs import RunFolder
 from hierac.spaces import Codec
 from hierac.tree import ActionTree
 from hierac.vector import EnvLike, autoreset_mode, check_finite, episode_success, setup
 
+CHECKPOINT_FORMAT = "hierac-checkpoint/1"
 UpdateCallback = Callable[[dict[str, float]], bool | None]
 
 
@@ -56,8 +59,11 @@ class Trainer:
         seed: int | None = None,
         config: HPPOConfig | dict | str | Path | None = None,
         codec: str | type[Codec] | None = None,
+        run_dir: str | Path | None = None,
     ):
         self.config = config = load_config(config)
+        self.seed = seed
+        self.folder = None if run_dir is None else RunFolder(run_dir)
         ready = setup(tree, env, config.n_envs, config.vectorization, codec)  # a mismatch stops here
         self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
         if seed is not None:
@@ -74,10 +80,48 @@ class Trainer:
         self.episode_returns: deque[float] = deque(maxlen=100)
         self.episode_successes: deque[bool] = deque(maxlen=100)
         self.episodes = 0
-        self._ret = np.zeros(self.n)
+        self.update_index = 0  # updates done so far
+        self.elapsed = 0.0  # training wall time so far, over resumed segments
+        self.on_episode: Callable[[dict[str, Any]], None] | None = None
+        self._ret, self._len = np.zeros(self.n), np.zeros(self.n, dtype=int)
         self._prev_done = np.zeros(self.n, dtype=bool)
         self.obs, self.info = self.envs.reset(seed=seed)
         self.envs.action_space.seed(seed)
+
+    def state_dict(self) -> dict[str, Any]:
+        """A checkpoint: weights, optimiser, observation and reward statistics, RNG state and counters."""
+        return {
+            "format": CHECKPOINT_FORMAT,
+            "agent": self.agent.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "update": self.update_index, "steps": self.steps, "episodes": self.episodes, "elapsed": self.elapsed,
+            "episode_returns": list(self.episode_returns), "episode_successes": list(self.episode_successes),
+            "return_rms": {k: torch.as_tensor(v) for k, v in self.return_rms.state_dict().items()},
+            "torch_rng": torch.get_rng_state(),
+            "history": self.agent.history,
+        }  # fmt: skip
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Continue from a checkpoint. The envs start fresh episodes (their state is not saved)."""
+        if state.get("format") != CHECKPOINT_FORMAT:
+            raise ValueError(f"not a hierac checkpoint (format {state.get('format')!r})")
+        saved = Agent.from_state_dict(state["agent"])
+        if saved.tree != self.tree:
+            raise ValueError("the checkpoint was trained with another action tree")
+        self.policy.load_state_dict(saved.policy.state_dict())
+        self.agent.obs_rms = saved.obs_rms
+        self.agent.history = list(state["history"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.update_index, self.steps, self.episodes = state["update"], state["steps"], state["episodes"]
+        self.elapsed = state["elapsed"]
+        self.episode_returns.extend(state["episode_returns"])
+        self.episode_successes.extend(state["episode_successes"])
+        self.return_rms.load_state_dict({k: v.numpy() for k, v in state["return_rms"].items()})
+        torch.set_rng_state(state["torch_rng"])
+        seed = None if self.seed is None else self.seed + 7919 * self.update_index  # new episodes, reproducibly
+        self.obs, self.info = self.envs.reset(seed=seed)
+        self._prev_done[:] = False
+        self._ret[:], self._len[:] = 0.0, 0
 
     def close(self) -> None:
         if self._owns_envs:
@@ -148,6 +192,7 @@ class Trainer:
 
     def _record_episodes(self, reward: np.ndarray, ended: np.ndarray, valid: np.ndarray) -> None:
         self._ret += reward * valid
+        self._len += valid
         if ended.any():
             success = episode_success(self.info, ended, self.mode)
             for i in np.flatnonzero(ended):
@@ -155,37 +200,64 @@ class Trainer:
                 if success is not None:
                     self.episode_successes.append(bool(success[i]))
                 self.episodes += 1
-            self._ret[ended] = 0.0
+                if self.on_episode is not None:
+                    self.on_episode({"env": int(i), "return": float(self._ret[i]), "length": int(self._len[i]),
+                                     "success": None if success is None else bool(success[i]),
+                                     "steps": self.steps})  # fmt: skip
+            self._ret[ended], self._len[ended] = 0.0, 0
 
     def run(
-        self, total_steps: int, verbose: int = 1, on_update: UpdateCallback | None = None, log_every: float = 5.0
+        self,
+        total_steps: int,
+        verbose: int = 1,
+        on_update: UpdateCallback | None = None,
+        stop_at_success: float | None = None,
+        checkpoint_every: int = 10,
     ) -> Agent:
-        """Alternate rollouts and updates until ``total_steps`` env steps (rounded up to whole rollouts)."""
+        """Alternate rollouts and updates until ``total_steps`` env steps (rounded up to whole rollouts).
+
+        With a run folder, every update appends a row to ``metrics.csv``, and a checkpoint is written
+        atomically every ``checkpoint_every`` updates and at the end, with the final ``agent.pt``.
+        """
         cfg = self.config
         n_updates = max(1, math.ceil(total_steps / cfg.batch_size))
         previous_threads = torch.get_num_threads()
         torch.set_num_threads(cfg.torch_threads)
-        start = last_log = time.perf_counter()
+        progress = Progress(n_updates * cfg.batch_size, verbose)
+        tensorboard = TensorBoardLogger(self.folder.path / "tensorboard", verbose) if self.folder else None
+        start = time.perf_counter() - self.elapsed
         try:
-            for update in range(n_updates):
-                lr = cfg.learning_rate * (1.0 - update / n_updates if cfg.anneal_lr else 1.0)
+            while self.update_index < n_updates:
+                frac = 1.0 - self.update_index / n_updates if cfg.anneal_lr else 1.0
                 for group in self.optimizer.param_groups:
-                    group["lr"] = lr
-                batch = self.collect()
-                diagnostics = hppo.update(self.policy, self.optimizer, batch, cfg)
-                elapsed = time.perf_counter() - start
+                    group["lr"] = frac * cfg.learning_rate
+                diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg)
+                self.update_index += 1
+                self.elapsed = time.perf_counter() - start
                 metrics = {
-                    "update": update + 1, "steps": self.steps, "time": elapsed, "sps": self.steps / elapsed,
-                    "episodes": self.episodes, "lr": lr, **self.episode_stats(), **diagnostics,
+                    "update": self.update_index, "steps": self.steps, "time": self.elapsed,
+                    "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
+                    **self.episode_stats(), **diagnostics,
                 }  # fmt: skip
                 self.agent.history.append(metrics)
-                now = time.perf_counter()
-                if verbose and (now - last_log >= log_every or update + 1 == n_updates):
-                    last_log = now
-                    print(format_metrics(metrics), flush=True)
-                if on_update is not None and on_update(metrics) is False:
+                progress.update(metrics)
+                stop = on_update is not None and on_update(metrics) is False
+                stop = stop or (stop_at_success is not None and len(self.episode_successes) == 100
+                                and metrics["success_rate"] >= stop_at_success)  # fmt: skip
+                if self.folder is not None:
+                    self.folder.append_metrics(metrics)
+                    if tensorboard is not None:
+                        tensorboard.log(metrics, self.steps)
+                    if stop or self.update_index % checkpoint_every == 0 or self.update_index == n_updates:
+                        self.folder.save_checkpoint(self.state_dict())
+                if stop:
                     break
+            if self.folder is not None:
+                self.agent.save(self.folder.agent)
         finally:
+            progress.close()
+            if tensorboard is not None:
+                tensorboard.close()
             torch.set_num_threads(previous_threads)
         return self.agent
 
@@ -193,15 +265,6 @@ class Trainer:
         """Mean return and success rate over the last 100 finished training episodes (NaN before any)."""
         mean = lambda values: float(np.mean(values)) if values else math.nan  # noqa: E731
         return {"return_mean": mean(self.episode_returns), "success_rate": mean(self.episode_successes)}
-
-
-def format_metrics(m: dict[str, Any]) -> str:
-    """One log line."""
-    return (
-        f"steps {m['steps']:>9,d}  sps {m['sps']:>7,.0f}  episodes {m['episodes']:>6d}  "
-        f"return {m['return_mean']:>8.3f}  success {m['success_rate']:>6.1%}  "
-        f"v_loss {m['v_loss']:.3g}  expl_var {m['explained_variance']:.2f}"
-    )
 
 
 def train(
@@ -214,7 +277,12 @@ def train(
     algo: str = "hppo",
     codec: str | type[Codec] | None = None,
     verbose: int = 1,
+    run_dir: str | Path | None = None,
+    resume: str | Path | None = None,
+    checkpoint_every: int = 10,
     on_update: UpdateCallback | None = None,
+    on_episode: Callable[[dict[str, Any]], None] | None = None,
+    stop_at_success: float | None = None,
 ) -> BaseAgent:
     """Train an H-PPO agent (or a baseline, with ``algo``) on ``env`` with action tree ``tree``.
 
@@ -227,8 +295,14 @@ def train(
         config: an :class:`HPPOConfig`, a dict of its fields, or a YAML path (for a baseline: its own config).
         algo: ``"hppo"`` or a baseline of :data:`hierac.baselines.BASELINES`.
         codec: force an action-space convention (see :data:`hierac.spaces.CODECS`); default: automatic.
-        verbose: 0 silent, 1 a progress line every few seconds.
+        verbose: 0 silent, 1 a progress bar on a terminal and a line every few seconds otherwise.
+        run_dir: a folder for the run (tree, config, ``metrics.csv``, checkpoints, final ``agent.pt``).
+        resume: a run folder to continue from its last checkpoint up to ``total_steps``; its tree, config and
+            seed are used unless given.
+        checkpoint_every: updates between checkpoints in the run folder (one is always written at the end).
         on_update: called with each update's metrics; returning False stops training.
+        on_episode: called with ``{"env", "return", "length", "success", "steps"}`` for each finished episode.
+        stop_at_success: stop once the success rate over the last 100 training episodes reaches this.
 
     Returns:
         The trained agent (an :class:`Agent` for H-PPO); its ``history`` holds the metrics of every update.
@@ -240,10 +314,27 @@ def train(
     if algo != "hppo":
         if algo not in BASELINES:
             raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
+        if run_dir is not None or resume is not None:
+            raise ValueError(f"run folders and resume are only supported for algo='hppo', not {algo!r}")
         return BASELINES[algo](tree, env, total_steps=total_steps, seed=seed, config=config, codec=codec,
                                verbose=verbose, on_update=on_update)  # fmt: skip
-    trainer = Trainer(tree, env, seed=seed, config=config, codec=codec)
+    state = None
+    if resume is not None:
+        run_dir = resume
+        saved_tree, saved_config, meta = RunFolder(resume).read()
+        tree = saved_tree if tree is None else tree
+        config = saved_config if config is None else config
+        seed = meta.get("seed") if seed is None else seed
+        state = RunFolder(resume).load_checkpoint()
+    trainer = Trainer(tree, env, seed=seed, config=config, codec=codec, run_dir=run_dir)
     try:
-        return trainer.run(total_steps, verbose=verbose, on_update=on_update)
+        if state is not None:
+            trainer.load_state_dict(state)
+            trainer.folder.truncate_metrics(trainer.update_index)
+        elif trainer.folder is not None:
+            meta = {"env": trainer.env_name, "algo": algo, "seed": seed, "total_steps": total_steps}
+            trainer.folder.create(trainer.tree, trainer.config, meta)
+        trainer.on_episode = on_episode
+        return trainer.run(total_steps, verbose, on_update, stop_at_success, checkpoint_every)
     finally:
         trainer.close()

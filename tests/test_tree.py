@@ -1,5 +1,6 @@
 """Action trees: loading, validation errors with paths, YAML round trips, the networkx view."""
 
+import types
 from pathlib import Path
 
 import gymnasium as gym
@@ -146,7 +147,6 @@ def test_json_schema_describes_both_node_kinds():
 def test_public_names_are_exported_and_exist():
     for name in hierac.__all__:
         assert hasattr(hierac, name), name
-    public = {n for n in dir(hierac) if not n.startswith("_")}
-    modules = {"agent", "baselines", "config", "heads", "hppo", "normalization", "policy", "spaces", "train", "tree",
-               "vector"}  # fmt: skip
-    assert public - set(hierac.__all__) - modules == set()
+    public = {n for n in dir(hierac) if not n.startswith("_")} - set(hierac.__all__)
+    # what is not in __all__ is a submodule, never a stray public name
+    assert all(isinstance(getattr(hierac, n), types.ModuleType) for n in public), public
