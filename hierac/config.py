@@ -41,6 +41,9 @@ class HPPOConfig(BaseModel):
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
     )
     target_kl: float | None = Field(None, gt=0, description="Stop an update's epochs early past this approx-KL.")
+    use_action_masks: bool = Field(
+        True, description="Honour info['action_masks']; False ignores them (for measuring what masks add)."
+    )
     # normalisation
     norm_obs: bool = Field(True, description="Running observation normalisation (clipped), saved with the agent.")
     obs_clip: float = Field(10.0, gt=0, description="Clip of normalised observations.")

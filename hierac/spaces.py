@@ -50,6 +50,7 @@ class Layout:
             self.slices[n.index] = slice(start, start + n.size)
             start += n.size
         self.n_continuous = start
+        self.bounds = {n.index: (n.node.low, n.node.high) for n in self.continuous_nodes}  # hot path: cached
         self.mask_slices: dict[str, slice] = {}  # discrete node name -> slice of the mask row
         start = 0
         for n in self.discrete_nodes:
@@ -67,13 +68,12 @@ class Layout:
 
     def scale(self, index: int, raw: np.ndarray) -> np.ndarray:
         """Rescale a continuous node's raw sample from ``[-1, 1]`` to its bounds, clipping."""
-        node = self.nodes[index].node
-        low, high = node.low, node.high
-        return (low + (np.clip(raw, -1.0, 1.0) + 1.0) * 0.5 * (high - low)).astype(np.float32)
+        low, high = self.bounds[index]
+        value = low + (np.clip(raw, -1.0, 1.0) + 1.0) * 0.5 * (high - low)
+        return np.clip(value, low, high).astype(np.float32)  # float rounding must not step past a bound
 
     def unscale(self, index: int, value: np.ndarray) -> np.ndarray:
-        node = self.nodes[index].node
-        low, high = node.low, node.high
+        low, high = self.bounds[index]
         return (2.0 * (np.asarray(value, dtype=np.float32) - low) / (high - low) - 1.0).astype(np.float32)
 
     def masks_from_info(self, info: dict[str, Any], n_envs: int) -> np.ndarray | None:

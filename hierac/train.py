@@ -148,7 +148,7 @@ class Trainer:
         buf, cfg = self.buffer, self.config
         for t in range(cfg.n_steps):
             obs = self._observe(self.obs, self.steps)
-            masks = self.policy.layout.masks_from_info(self.info, self.n)
+            masks = self.policy.layout.masks_from_info(self.info, self.n) if cfg.use_action_masks else None
             out = self.agent.policy_step(obs, masks, deterministic=False)
             buf.obs[t] = obs
             buf.masks[t] = True if masks is None else masks

@@ -1,0 +1,220 @@
+"""What the four baselines share: the agent (networks, epsilon-greedy acting, saving) and the learner's parts.
+
+Every baseline stores one *stored action* per transition, ``(discrete (B,), continuous (B, m))``:
+
+- DQN: the grid action index, ``m = 0``;
+- P-DQN / MP-DQN: the root option and every option's parameters, ``m = n_params``;
+- PA-DDPG: the executed option (argmax of the scores) and the actor's output, scores then parameters,
+  ``m = n_options + n_params``.
+
+An agent turns stored actions into the flat rows of :mod:`hierac.spaces` (``discrete (B, 1)``, ``continuous
+(B, n_params)`` normalised, every option's parameters filled) with :meth:`BaselineAgent.to_rows`.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+from torch import nn
+
+from hierac.agent import BaseAgent
+from hierac.baselines.config import BaselineConfig
+from hierac.baselines.discretise import two_level_options
+from hierac.baselines.replay import Batch
+from hierac.heads import init_layer
+from hierac.normalization import RunningMeanStd
+from hierac.policy import mlp
+from hierac.tree import ActionTree, load_tree
+from hierac.vector import NonFiniteError
+
+# networks ---------------------------------------------------------------------------------------------
+
+
+def network(in_dim: int, out_dim: int, config: BaselineConfig, out_gain: float = 1.0) -> nn.Sequential:
+    """An MLP with ``config.hidden_sizes`` and a linear output layer (orthogonal init)."""
+    hidden = mlp(in_dim, config.hidden_sizes, config.activation)
+    width = config.hidden_sizes[-1] if config.hidden_sizes else in_dim
+    return nn.Sequential(*hidden, init_layer(nn.Linear(width, out_dim), out_gain))
+
+
+class QNetwork(nn.Module):
+    """``Q(s, x)``: one MLP over the state and a vector ``x`` concatenated, ``n_out`` values.
+
+    P-DQN's Q-network (``x`` = all parameters, one value per option) and PA-DDPG's critic (``x`` = scores and
+    parameters, one value). ``selector`` (``(n_options, n_params)``, 1 where a parameter belongs to an option)
+    is what :class:`~hierac.baselines.pdqn.MultiPassQNetwork` needs; this forward ignores it.
+    """
+
+    def __init__(self, obs_size: int, x_size: int, n_out: int, selector: torch.Tensor, config: BaselineConfig):
+        super().__init__()
+        self.net = network(obs_size + x_size, n_out, config)
+        self.register_buffer("selector", selector)
+
+    def forward(self, obs: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([obs, x], dim=-1))  # (B, n_out)
+
+
+def masked(values: torch.Tensor, masks: torch.Tensor | None) -> torch.Tensor:
+    """``values`` with the masked-out entries at -inf, so a max or argmax never picks them."""
+    return values if masks is None else values.masked_fill(~masks, -torch.inf)
+
+
+def masked_argmax(scores: np.ndarray, masks: np.ndarray | None) -> np.ndarray:
+    """Row-wise argmax over the allowed entries (numpy)."""
+    return (scores if masks is None else np.where(masks, scores, -np.inf)).argmax(axis=1)
+
+
+@contextmanager
+def frozen(module: nn.Module) -> Iterator[None]:
+    """No weight gradients for ``module`` inside (gradients still flow through it to its inputs)."""
+    module.requires_grad_(False)
+    try:
+        yield
+    finally:
+        module.requires_grad_(True)
+
+
+# agent ------------------------------------------------------------------------------------------------
+
+
+class BaselineAgent(BaseAgent):
+    """An off-policy baseline's agent on a two-level tree: online networks, observation statistics, config.
+
+    Subclasses set ``algo`` and ``config_cls`` and implement :meth:`build_networks`, :meth:`greedy`,
+    :meth:`random_actions`, :meth:`to_rows` and :attr:`continuous_size`.
+    """
+
+    config_cls: ClassVar[type[BaselineConfig]]
+    needs_params: ClassVar[bool] = True  # whether the algorithm needs continuous parameters in the tree
+
+    def __init__(self, tree: ActionTree, obs_size: int, config: BaselineConfig, codec: str = "oneof"):
+        super().__init__(tree, obs_size, codec)
+        self.option_nodes = two_level_options(tree, self.algo)  # continuous node of each root option
+        self.n_options = len(self.option_nodes)
+        self.n_params = self.layout.n_continuous
+        if self.needs_params and self.n_params == 0:
+            raise ValueError(f"{self.algo} needs continuous parameters; tree {tree.name!r} has none: use algo='dqn'")
+        self.config = config
+        self.obs_rms = RunningMeanStd((obs_size,))
+        self.rng = np.random.default_rng()  # for stochastic acting outside training
+        self.networks = self.build_networks()
+
+    @property
+    def continuous_size(self) -> int:
+        """Width ``m`` of the stored continuous action."""
+        raise NotImplementedError
+
+    def build_networks(self) -> nn.ModuleDict:
+        """The online networks, by name; what is saved."""
+        raise NotImplementedError
+
+    def greedy(self, obs: torch.Tensor, masks: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Greedy stored actions ``(discrete (B,), continuous (B, m))`` for normalised ``obs``."""
+        raise NotImplementedError
+
+    def random_actions(self, masks: np.ndarray | None, n: int, rng: np.random.Generator):
+        """``n`` uniformly random stored actions among the allowed options (uniform parameters)."""
+        raise NotImplementedError
+
+    def to_rows(self, discrete: np.ndarray, continuous: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Flat codec rows ``(discrete (B, 1), continuous (B, n_params))`` of stored actions."""
+        raise NotImplementedError
+
+    def selector(self) -> torch.Tensor:
+        """``(n_options, n_params)`` float: 1 where a parameter belongs to an option."""
+        out = torch.zeros(self.n_options, self.n_params)
+        for option, index in enumerate(self.option_nodes):
+            if index is not None:
+                out[option, self.layout.slices[index]] = 1.0
+        return out
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """Flatten to (B, obs_size) and apply the observation statistics (if ``norm_obs``)."""
+        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
+        return self.obs_rms.normalize(obs, self.config.obs_clip) if self.config.norm_obs else obs
+
+    @torch.no_grad()
+    def explore(
+        self, obs: np.ndarray, masks: np.ndarray | None, epsilon: float, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Epsilon-greedy stored actions for normalised ``obs``: each row is random with probability epsilon."""
+        discrete, continuous = self.greedy(torch.from_numpy(obs), None if masks is None else torch.from_numpy(masks))
+        discrete, continuous = discrete.numpy(), continuous.numpy()
+        random = rng.random(len(obs)) < epsilon
+        if random.any():
+            rand_discrete, rand_continuous = self.random_actions(masks, len(obs), rng)
+            discrete = np.where(random, rand_discrete, discrete)
+            continuous = np.where(random[:, None], rand_continuous, continuous).astype(np.float32)
+        return discrete, continuous
+
+    def act_batch(self, obs, masks, deterministic=True):
+        """Greedy rows; ``deterministic=False`` acts epsilon-greedily with ``config.epsilon_end``."""
+        epsilon = 0.0 if deterministic else self.config.epsilon_end
+        return self.to_rows(*self.explore(self.normalize(obs), masks, epsilon, self.rng))
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            **super().state_dict(),
+            "config": self.config.model_dump(mode="json"),
+            "networks": self.networks.state_dict(),
+            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, Any]) -> BaselineAgent:
+        config = cls.config_cls(**state["config"])
+        agent = cls(load_tree(state["tree"]), int(state["obs_size"]), config, state["codec"])
+        agent.networks.load_state_dict(state["networks"])
+        agent.obs_rms.load_state_dict({k: v.numpy() if torch.is_tensor(v) else v for k, v in state["obs_rms"].items()})
+        return agent
+
+
+# learner ----------------------------------------------------------------------------------------------
+
+
+class Learner:
+    """Optimisers and target networks for one agent; :meth:`update` does one gradient step on a batch.
+
+    Subclasses set ``diagnostics`` (the keys :meth:`update` returns) and implement :meth:`update`.
+    """
+
+    diagnostics: ClassVar[tuple[str, ...]]
+
+    def __init__(self, agent: BaselineAgent, config: BaselineConfig):
+        self.agent = agent
+        self.config = config
+        self.target = copy.deepcopy(agent.networks).requires_grad_(False)
+        self.n_updates = 0
+
+    def update(self, batch: Batch) -> dict[str, float]:
+        raise NotImplementedError
+
+    def td_target(self, batch: Batch, next_value: torch.Tensor) -> torch.Tensor:
+        """``r + gamma * V(s')``, no bootstrap where s' is terminal (a truncated s' bootstraps)."""
+        return batch.rewards + self.config.gamma * (1.0 - batch.terminated) * next_value
+
+    def optimise(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module) -> None:
+        """One gradient step of ``module`` on ``loss``, with the global gradient-norm clip."""
+        if not torch.isfinite(loss):
+            raise NonFiniteError(f"{self.agent.algo} loss became {loss.item()} at update {self.n_updates}")
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if self.config.max_grad_norm is not None:
+            nn.utils.clip_grad_norm_(module.parameters(), self.config.max_grad_norm)
+        optimizer.step()
+
+    @torch.no_grad()
+    def sync_targets(self, **taus: float) -> None:
+        """Count the update; every ``target_update_interval`` updates, target <- tau * online + (1 - tau) * target
+        for each named network."""
+        self.n_updates += 1
+        if self.n_updates % self.config.target_update_interval:
+            return
+        for name, tau in taus.items():
+            for target, online in zip(self.target[name].parameters(), self.agent.networks[name].parameters()):
+                target.lerp_(online, tau)
