@@ -185,7 +185,7 @@ class Agent(BaseAgent):
     def policy_step(self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool) -> PolicyOutput:
         """One batched forward pass on normalised ``obs``."""
         mask_t = None if masks is None else torch.from_numpy(masks)
-        return self.policy(torch.from_numpy(obs), mask_t, deterministic=deterministic)
+        return self.policy(torch.from_numpy(obs), mask_t, deterministic=deterministic, entropy=False)
 
     def act_batch(self, obs, masks, deterministic=True):
         out = self.policy_step(self.normalize(obs), masks, deterministic)

@@ -38,8 +38,10 @@ class Head(nn.Module):
         mask: torch.Tensor | None = None,
         action: torch.Tensor | None = None,
         deterministic: bool = False,
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Sample (or the mode if ``deterministic``, or evaluate ``action``): ``(action, log_prob, entropy)``."""
+        entropy: bool = True,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """Sample (or the mode if ``deterministic``, or evaluate ``action``): ``(action, log_prob, entropy)``;
+        the entropy is None unless asked for."""
         raise NotImplementedError
 
 
@@ -65,20 +67,16 @@ class CategoricalHead(Head):
         super().__init__()
         self.logits = init_layer(nn.Linear(in_dim, info.size), 0.01)
 
-    def forward(self, x, mask=None, action=None, deterministic=False):
+    def forward(self, x, mask=None, action=None, deterministic=False, entropy=True):
         logits = self.logits(x)  # (B, k)
         if mask is not None:
             logits = logits.masked_fill(~mask, MASKED_LOGIT)
         log_probs = torch.log_softmax(logits, dim=-1)
+        probs = log_probs.exp()  # masked options: exactly 0, so never sampled
         if action is None:
-            if deterministic:
-                action = logits.argmax(dim=-1)
-            else:  # Gumbel-max: one vectorised draw; -1e8 logits can never win
-                u = torch.rand_like(logits).clamp_(1e-10, 1.0)
-                action = (logits - torch.log(-torch.log(u))).argmax(dim=-1)
+            action = logits.argmax(dim=-1) if deterministic else torch.multinomial(probs, 1).squeeze(-1)
         log_prob = log_probs.gather(-1, action.unsqueeze(-1)).squeeze(-1)
-        entropy = -(log_probs.exp() * log_probs).sum(dim=-1)
-        return action, log_prob, entropy
+        return action, log_prob, -(probs * log_probs).sum(dim=-1) if entropy else None
 
 
 @register_head("continuous")
@@ -90,12 +88,13 @@ class GaussianHead(Head):
         self.mean = init_layer(nn.Linear(in_dim, info.size), 0.01)
         self.log_std = nn.Parameter(torch.full((info.size,), float(init_log_std)))
 
-    def forward(self, x, mask=None, action=None, deterministic=False):
+    def forward(self, x, mask=None, action=None, deterministic=False, entropy=True):
         mean = self.mean(x)  # (B, m)
         std = self.log_std.exp()
         if action is None:
             action = mean if deterministic else mean + std * torch.randn_like(mean)
         z = (action - mean) / std
         log_prob = (-0.5 * z.pow(2) - self.log_std - _LOG_SQRT_2PI).sum(dim=-1)
-        entropy = (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
-        return action, log_prob, entropy
+        if not entropy:
+            return action, log_prob, None
+        return action, log_prob, (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])

@@ -74,8 +74,10 @@ def hppo_loss(
     logratio = torch.where(active, out.log_prob - mb.log_prob, torch.zeros_like(out.log_prob))
     advantages = mb.advantages
     if config.norm_adv:  # per-minibatch advantage normalisation (PPO details #7), over valid steps
-        valid_adv = advantages[mb.valid]
-        advantages = (advantages - valid_adv.mean()) / (valid_adv.std(correction=0) + 1e-8)
+        valid = mb.valid.float()
+        mean = (advantages * valid).sum() / n
+        std = (((advantages - mean) * valid).pow(2).sum() / n).sqrt()
+        advantages = (advantages - mean) / (std + 1e-8)
     eps = config.clip_coef
 
     # policy loss
@@ -139,7 +141,7 @@ def update(
                 first_dev = float(diag["ratio_max_dev"])
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), config.max_grad_norm)
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), config.max_grad_norm, foreach=True)
             optimizer.step()
             for key, value in diag.items():
                 sums[key] = sums.get(key, 0) + value

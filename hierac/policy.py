@@ -12,7 +12,7 @@ from hierac.heads import HEADS, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
 
-_ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
+_ACTIVATIONS = {"tanh": torch.tanh, "relu": torch.relu}
 
 
 class PolicyOutput(NamedTuple):
@@ -21,18 +21,31 @@ class PolicyOutput(NamedTuple):
     discrete: torch.Tensor  # (B, n_discrete_nodes) int64: every discrete node's choice
     continuous: torch.Tensor  # (B, n_continuous_dims): raw samples in the normalised space
     log_prob: torch.Tensor  # (B, n_nodes): each node's own log-probability
-    entropy: torch.Tensor  # (B, n_nodes)
+    entropy: torch.Tensor | None  # (B, n_nodes); None when not asked for
     active: torch.Tensor  # (B, n_nodes) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
 
 
-def mlp(in_dim: int, sizes: tuple[int, ...], activation: str) -> nn.Sequential:
-    """Hidden layers only (orthogonal init, gain sqrt 2); the output width is ``sizes[-1]`` (or ``in_dim``)."""
-    layers: list[nn.Module] = []
-    for size in sizes:
-        layers += [init_layer(nn.Linear(in_dim, size), 2**0.5), _ACTIVATIONS[activation]()]
-        in_dim = size
-    return nn.Sequential(*layers)
+class MLP(nn.Module):
+    """Hidden layers only (orthogonal init, gain sqrt 2); the output width is ``sizes[-1]`` (or ``in_dim``).
+
+    The forward calls the functional ops directly instead of one submodule per layer: at rollout batch sizes
+    the per-module call overhead is most of the cost (measured with benchmarks/throughput.py --profile).
+    """
+
+    def __init__(self, in_dim: int, sizes: tuple[int, ...], activation: str):
+        super().__init__()
+        self.layers = nn.ModuleList()
+        for size in sizes:
+            self.layers.append(init_layer(nn.Linear(in_dim, size), 2**0.5))
+            in_dim = size
+        self.activation = _ACTIVATIONS[activation]
+        self.out_dim = in_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        for layer in self.layers:
+            x = self.activation(nn.functional.linear(x, layer.weight, layer.bias))
+        return x
 
 
 class HybridActorCritic(nn.Module):
@@ -48,8 +61,8 @@ class HybridActorCritic(nn.Module):
         config = config or HPPOConfig()
         self.tree = tree
         self.layout = Layout(tree)
-        self.encoder = mlp(obs_dim, config.hidden_sizes, config.activation)
-        enc_dim = config.hidden_sizes[-1] if config.hidden_sizes else obs_dim
+        self.encoder = MLP(obs_dim, config.hidden_sizes, config.activation)
+        enc_dim = self.encoder.out_dim
         self.heads = nn.ModuleDict()
         for info in tree.nodes:
             in_dim = enc_dim + (tree.nodes[info.parent].size if info.conditioned else 0)
@@ -59,8 +72,8 @@ class HybridActorCritic(nn.Module):
             critic_dim = enc_dim
         else:
             sizes = config.critic_hidden_sizes if config.critic_hidden_sizes is not None else config.hidden_sizes
-            self.critic_trunk = mlp(obs_dim, sizes, config.activation)
-            critic_dim = sizes[-1] if sizes else obs_dim
+            self.critic_trunk = MLP(obs_dim, sizes, config.activation)
+            critic_dim = self.critic_trunk.out_dim
         self.critic_out = init_layer(nn.Linear(critic_dim, 1), 1.0)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
@@ -75,6 +88,7 @@ class HybridActorCritic(nn.Module):
         discrete: torch.Tensor | None = None,
         continuous: torch.Tensor | None = None,
         deterministic: bool = False,
+        entropy: bool = True,
     ) -> PolicyOutput:
         """Sample every node (or take modes, or evaluate the given ``discrete``/``continuous`` actions).
 
@@ -83,6 +97,7 @@ class HybridActorCritic(nn.Module):
             masks: (B, n_mask) bool, True where an option may be chosen; None: all allowed.
             discrete, continuous: actions to evaluate (both or neither), as in :class:`PolicyOutput`.
             deterministic: the mode of every head instead of a sample.
+            entropy: compute the entropies (rollouts do not need them: ``PolicyOutput.entropy`` is then None).
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
@@ -99,7 +114,7 @@ class HybridActorCritic(nn.Module):
                 given = None if discrete is None else discrete[:, layout.column[info.index]]
             else:
                 mask, given = None, None if continuous is None else continuous[:, layout.slices[info.index]]
-            action, log_prob, entropy = self.heads[info.name](x, mask, given, deterministic)
+            action, log_prob, node_entropy = self.heads[info.name](x, mask, given, deterministic, entropy)
             if info.kind == "discrete":
                 choices[info.index] = action
                 d_out.append(action)
@@ -110,13 +125,13 @@ class HybridActorCritic(nn.Module):
             else:
                 actives.append(actives[info.parent] & (choices[info.parent] == info.option))
             log_probs.append(log_prob)
-            entropies.append(entropy)
+            entropies.append(node_entropy)
         empty = obs.new_zeros((batch, 0))
         return PolicyOutput(
             discrete=torch.stack(d_out, -1) if d_out else empty.long(),
             continuous=torch.cat(c_out, -1) if c_out else empty,
             log_prob=torch.stack(log_probs, -1),
-            entropy=torch.stack(entropies, -1),
+            entropy=torch.stack(entropies, -1) if entropy else None,
             active=torch.stack(actives, -1),
             value=self.value(obs),
         )

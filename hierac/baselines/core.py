@@ -14,8 +14,6 @@ An agent turns stored actions into the flat rows of :mod:`hierac.spaces` (``disc
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any, ClassVar
 
 import numpy as np
@@ -28,18 +26,26 @@ from hierac.baselines.discretise import two_level_options
 from hierac.baselines.replay import Batch
 from hierac.heads import init_layer
 from hierac.normalization import RunningMeanStd
-from hierac.policy import mlp
+from hierac.policy import MLP
 from hierac.tree import ActionTree, load_tree
 from hierac.vector import NonFiniteError
 
 # networks ---------------------------------------------------------------------------------------------
 
 
-def network(in_dim: int, out_dim: int, config: BaselineConfig, out_gain: float = 1.0) -> nn.Sequential:
-    """An MLP with ``config.hidden_sizes`` and a linear output layer (orthogonal init)."""
-    hidden = mlp(in_dim, config.hidden_sizes, config.activation)
-    width = config.hidden_sizes[-1] if config.hidden_sizes else in_dim
-    return nn.Sequential(*hidden, init_layer(nn.Linear(width, out_dim), out_gain))
+class Network(nn.Module):
+    """The hidden layers of ``config`` (:class:`hierac.policy.MLP`, orthogonal init) and a linear output layer,
+    optionally squashed by tanh into ``[-1, 1]``."""
+
+    def __init__(self, in_dim: int, out_dim: int, config: BaselineConfig, out_gain: float = 1.0, tanh: bool = False):
+        super().__init__()
+        self.hidden = MLP(in_dim, config.hidden_sizes, config.activation)
+        self.out = init_layer(nn.Linear(self.hidden.out_dim, out_dim), out_gain)
+        self.tanh = tanh
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = self.out(self.hidden(x))
+        return torch.tanh(y) if self.tanh else y
 
 
 class QNetwork(nn.Module):
@@ -52,7 +58,7 @@ class QNetwork(nn.Module):
 
     def __init__(self, obs_size: int, x_size: int, n_out: int, selector: torch.Tensor, config: BaselineConfig):
         super().__init__()
-        self.net = network(obs_size + x_size, n_out, config)
+        self.net = Network(obs_size + x_size, n_out, config)
         self.register_buffer("selector", selector)
 
     def forward(self, obs: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
@@ -67,16 +73,6 @@ def masked(values: torch.Tensor, masks: torch.Tensor | None) -> torch.Tensor:
 def masked_argmax(scores: np.ndarray, masks: np.ndarray | None) -> np.ndarray:
     """Row-wise argmax over the allowed entries (numpy)."""
     return (scores if masks is None else np.where(masks, scores, -np.inf)).argmax(axis=1)
-
-
-@contextmanager
-def frozen(module: nn.Module) -> Iterator[None]:
-    """No weight gradients for ``module`` inside (gradients still flow through it to its inputs)."""
-    module.requires_grad_(False)
-    try:
-        yield
-    finally:
-        module.requires_grad_(True)
 
 
 # agent ------------------------------------------------------------------------------------------------
@@ -180,7 +176,8 @@ class BaselineAgent(BaseAgent):
 class Learner:
     """Optimisers and target networks for one agent; :meth:`update` does one gradient step on a batch.
 
-    Subclasses set ``diagnostics`` (the keys :meth:`update` returns) and implement :meth:`update`.
+    Subclasses set ``diagnostics`` (the keys :meth:`update` returns) and implement :meth:`learning_rates` and
+    :meth:`update`.
     """
 
     diagnostics: ClassVar[tuple[str, ...]]
@@ -190,6 +187,13 @@ class Learner:
         self.config = config
         self.target = copy.deepcopy(agent.networks).requires_grad_(False)
         self.n_updates = 0
+        # parameter lists by network name, made once (module.parameters() walks the module tree every call)
+        self._params = {name: list(net.parameters()) for name, net in agent.networks.items()}
+        self._target_params = {name: list(net.parameters()) for name, net in self.target.items()}
+        self.optimizers = {
+            name: torch.optim.Adam(self._params[name], lr=lr, foreach=True)
+            for name, lr in self.learning_rates().items()
+        }
 
     def update(self, batch: Batch) -> dict[str, float]:
         raise NotImplementedError
@@ -198,15 +202,21 @@ class Learner:
         """``r + gamma * V(s')``, no bootstrap where s' is terminal (a truncated s' bootstraps)."""
         return batch.rewards + self.config.gamma * (1.0 - batch.terminated) * next_value
 
-    def optimise(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module) -> None:
-        """One gradient step of ``module`` on ``loss``, with the global gradient-norm clip."""
+    def learning_rates(self) -> dict[str, float]:
+        """The Adam learning rate of each trained network, by name."""
+        raise NotImplementedError
+
+    def optimise(self, loss: torch.Tensor, name: str) -> None:
+        """One gradient step of network ``name`` on ``loss`` (no gradients for any other network), with the
+        global gradient-norm clip."""
         if not torch.isfinite(loss):
             raise NonFiniteError(f"{self.agent.algo} loss became {loss.item()} at update {self.n_updates}")
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
+        params = self._params[name]
+        for param, grad in zip(params, torch.autograd.grad(loss, params)):
+            param.grad = grad
         if self.config.max_grad_norm is not None:
-            nn.utils.clip_grad_norm_(module.parameters(), self.config.max_grad_norm)
-        optimizer.step()
+            nn.utils.clip_grad_norm_(params, self.config.max_grad_norm, foreach=True)
+        self.optimizers[name].step()
 
     @torch.no_grad()
     def sync_targets(self, **taus: float) -> None:
@@ -216,5 +226,4 @@ class Learner:
         if self.n_updates % self.config.target_update_interval:
             return
         for name, tau in taus.items():
-            for target, online in zip(self.target[name].parameters(), self.agent.networks[name].parameters()):
-                target.lerp_(online, tau)
+            torch._foreach_lerp_(self._target_params[name], self._params[name], tau)

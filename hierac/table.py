@@ -1,0 +1,183 @@
+"""Reproduce the paper's results table: every algorithm on every task, over seeds, evaluated greedily.
+
+    python -m hierac.table --quick              # the whole pipeline in a few minutes (a smoke test)
+    python -m hierac.table                      # the full table (hours on 2 cores; resumable)
+    python -m hierac.table --tasks moving --algos hppo pdqn --seeds 5 --steps 500000
+
+Each cell (task, algorithm, seed) trains with ``hierac.train(..., algo=...)`` for the same env-step budget,
+evaluates the final policy greedily over ``--episodes`` episodes and is written to
+``<out>/cells/<task>/<algo>_seed<k>.json`` the moment it finishes; a rerun skips finished cells, so an
+interrupted run resumes where it stopped. Then ``<out>/table.md`` (success rate, its SD over seeds, mean
+episode reward, with the paper's figures beside them) and one ``<out>/<task>.png`` of success rate and
+episode reward against env steps per algorithm are written from all finished cells.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
+import numpy as np
+
+from hierac.train import train
+
+ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")
+LABELS = {"hppo": "H-PPO", "pdqn": "P-DQN", "mpdqn": "MP-DQN", "paddpg": "PA-DDPG", "dqn": "DQN"}
+TREES = Path(__file__).resolve().parents[1] / "action_trees"
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task of the table: env, tree, budget, H-PPO settings and the paper's success rates (%)."""
+
+    env: str
+    tree: str  # file in action_trees/
+    steps: int  # env steps per cell in the full table
+    hppo: dict[str, Any] = field(default_factory=dict)  # HPPOConfig fields
+    paper: dict[str, float] = field(default_factory=dict)
+
+
+TASKS: dict[str, Task] = {
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000,
+                           paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
+    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000,
+                   paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
+    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000,
+                         paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
+                                paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
+}  # fmt: skip
+
+EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"
+QUICK = {"steps": 4096, "seeds": 1, "episodes": 20}
+
+
+def cell_path(out: Path, task: str, algo: str, seed: int) -> Path:
+    return out / "cells" / task / f"{algo}_seed{seed}.json"
+
+
+def run_cell(task_name: str, algo: str, seed: int, steps: int, episodes: int, out: str) -> dict[str, Any]:
+    """Train and evaluate one cell and write its JSON atomically; returns the cell."""
+    task = TASKS[task_name]
+    config = task.hppo if algo == "hppo" else None
+    start = time.perf_counter()
+    agent = train(TREES / task.tree, task.env, total_steps=steps, seed=seed, config=config, algo=algo,
+                         verbose=0)  # fmt: skip
+    train_time = time.perf_counter() - start
+    stats = agent.evaluate(task.env, episodes=episodes, seed=10_000 + seed)
+    curve = [{k: m.get(k, math.nan) for k in ("steps", "time", "success_rate", "return_mean")} for m in agent.history]
+    cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "train_time": train_time,
+            "eval": stats, "curve": curve}  # fmt: skip
+    path = cell_path(Path(out), task_name, algo, seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(cell, allow_nan=True))
+    os.replace(tmp, path)
+    return cell
+
+
+def load_cells(out: Path) -> list[dict[str, Any]]:
+    return [json.loads(p.read_text()) for p in sorted((out / "cells").glob("*/*.json"))]
+
+
+def _fmt(value: float, spec: str = ".2f") -> str:
+    return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
+
+
+def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: float) -> Path:
+    """``table.md``: one row per (task, algorithm): mean success over seeds, its SD, mean episode reward."""
+    lines = [
+        "# Results", "",
+        f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation; cells of earlier "
+        "invocations are reused). Greedy evaluation of each seed's final policy; success rate and SD in %.", "",
+        "| Task | Algorithm | Success rate | SD | Mean episode reward | Paper success | Seeds | Env steps "
+        "| Train time / seed |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]  # fmt: skip
+    for task_name, task in TASKS.items():
+        for algo in ALGOS:
+            group = [c for c in cells if c["task"] == task_name and c["algo"] == algo]
+            if not group:
+                continue
+            success = [100 * (c["eval"]["success_rate"] or 0.0) for c in group]
+            reward = [c["eval"]["mean_return"] for c in group]
+            lines.append(
+                f"| {task_name} | {LABELS[algo]} | {np.mean(success):.2f} | {np.std(success):.2f} "
+                f"| {np.mean(reward):.3f} | {_fmt(task.paper.get(algo))} | {len(group)} "
+                f"| {group[0]['steps']:,} | {np.mean([c['train_time'] for c in group]) / 60:.1f} min |"
+            )
+    lines += ["", f"Episodes per evaluation: {cells[0]['eval']['episodes'] if cells else '–'}."]
+    path = out / "table.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def write_plots(cells: list[dict[str, Any]], out: Path) -> list[Path]:
+    """One PNG per task: success rate and episode reward against env steps, one curve per algorithm."""
+    from hierac.plot import plot_groups
+
+    paths = []
+    for task_name in TASKS:
+        groups = {LABELS[a]: [c["curve"] for c in cells if c["task"] == task_name and c["algo"] == a] for a in ALGOS}
+        groups = {label: runs for label, runs in groups.items() if runs}
+        if groups:
+            paths.append(plot_groups(groups, out / f"{task_name}.png", title=task_name))
+    return paths
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="hierac table", description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     epilog=EPILOG)  # fmt: skip
+    parser.add_argument("--quick", action="store_true", help=f"smoke test: {QUICK} unless given explicitly")
+    parser.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS), help="tasks to run")
+    parser.add_argument("--algos", nargs="+", choices=ALGOS, default=list(ALGOS), help="algorithms to run")
+    parser.add_argument("--seeds", type=int, help="seeds per cell, 0..N-1 (default 3; quick: 1)")
+    parser.add_argument("--steps", type=int, help="env steps per cell (default: each task's budget)")
+    parser.add_argument("--episodes", type=int, help="greedy evaluation episodes per cell (default 500)")
+    parser.add_argument("--jobs", type=int, default=1, help="cells trained in parallel processes (default 1)")
+    parser.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results/)")
+    args = parser.parse_args(argv)
+    defaults = QUICK if args.quick else {"seeds": 3, "episodes": 500}
+    seeds = args.seeds or defaults["seeds"]
+    episodes = args.episodes or defaults["episodes"]
+    if args.quick and args.out == Path("results"):
+        args.out = Path("results/quick")
+    todo = [(t, a, s, args.steps or (QUICK["steps"] if args.quick else TASKS[t].steps))
+            for t in args.tasks for a in args.algos for s in range(seeds)]  # fmt: skip
+    pending = [c for c in todo if not cell_path(args.out, *c[:3]).exists()]
+    print(f"{len(todo)} cells, {len(todo) - len(pending)} already done, {len(pending)} to run", flush=True)
+    start = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(run_cell, t, a, s, n, episodes, str(args.out)) for t, a, s, n in pending]
+        for i, future in enumerate(futures, 1):
+            cell = future.result()
+            elapsed = time.perf_counter() - start
+            eta = elapsed / i * (len(futures) - i)
+            rate = cell["eval"]["success_rate"]
+            print(
+                f"[{i}/{len(futures)}] {cell['task']} {LABELS[cell['algo']]} seed {cell['seed']}: success "
+                f"{_fmt(None if rate is None else 100 * rate)}%, reward {cell['eval']['mean_return']:.3f}, "
+                f"{cell['train_time']:.0f} s; elapsed {elapsed / 60:.1f} min, eta {eta / 60:.1f} min",
+                flush=True,
+            )
+    cells = [c for c in load_cells(args.out) if c["task"] in args.tasks and c["algo"] in args.algos]
+    command = "python -m hierac.table " + " ".join(argv if argv is not None else sys.argv[1:])
+    table = write_table(cells, args.out, command.strip(), time.perf_counter() - start)
+    plots = write_plots(cells, args.out)
+    print(f"wrote {table} and {len(plots)} plots in {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
