@@ -74,7 +74,10 @@ class CategoricalHead(Head):
         log_probs = torch.log_softmax(logits, dim=-1)
         probs = log_probs.exp()  # masked options: exactly 0, so never sampled
         if action is None:
-            action = logits.argmax(dim=-1) if deterministic else torch.multinomial(probs, 1).squeeze(-1)
+            # exponential race: argmax p_i / E_i with E_i ~ Exp(1) samples i with probability p_i; a masked
+            # option (p_i = 0 exactly) never wins. Cheaper than torch.multinomial at small batches (measured).
+            race = probs if deterministic else probs / torch.empty_like(probs).exponential_().clamp_(min=1e-20)
+            action = race.argmax(dim=-1)
         log_prob = log_probs.gather(-1, action.unsqueeze(-1)).squeeze(-1)
         return action, log_prob, -(probs * log_probs).sum(dim=-1) if entropy else None
 

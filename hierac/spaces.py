@@ -51,6 +51,7 @@ class Layout:
             start += n.size
         self.n_continuous = start
         self.bounds = {n.index: (n.node.low, n.node.high) for n in self.continuous_nodes}  # hot path: cached
+        self.leaves = {n.index for n in self.discrete_nodes if n.node.is_leaf}
         self.mask_slices: dict[str, slice] = {}  # discrete node name -> slice of the mask row
         start = 0
         for n in self.discrete_nodes:
@@ -138,6 +139,10 @@ class Codec:
 
     def encode_batch(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
         """Env actions for a batch of rows, in the layout a gymnasium vector env with this space expects."""
+        if isinstance(self.space, spaces.Discrete):  # one discrete node: vectorised
+            return discrete[:, 0].copy()
+        if isinstance(self.space, spaces.Box):  # one continuous node: vectorised
+            return self.layout.scale(0, continuous)
         actions = [self.encode(d, c) for d, c in zip(discrete, continuous)]
         if len(actions) not in self._batch_out:
             self._batch_out[len(actions)] = create_empty_array(self.space, len(actions))
@@ -198,9 +203,9 @@ class OneOfCodec(Codec):
         if index in layout.slices:
             return layout.scale(index, continuous[layout.slices[index]])
         choice = discrete[layout.column[index]]
-        child = layout.children[index][choice]
-        if layout.nodes[index].node.is_leaf:
+        if index in layout.leaves:
             return np.int64(choice)
+        child = layout.children[index][choice]
         return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
 
     def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -213,7 +218,7 @@ class OneOfCodec(Codec):
         layout = self.layout
         if index in layout.slices:
             continuous[layout.slices[index]] = layout.unscale(index, action)
-        elif layout.nodes[index].node.is_leaf:
+        elif index in layout.leaves:
             discrete[layout.column[index]] = int(action)
         else:
             choice, sub = action
