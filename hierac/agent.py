@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -20,6 +21,19 @@ from hierac.tree import ActionTree, load_tree
 from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
 
 FORMAT = "hierac-agent/1"
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """``torch.set_num_threads(n)`` inside the block, restored after: the small networks here run fastest on
+    one thread, and extra threads spin against the envs on a loaded machine (measured: evaluation ran 30x
+    slower with torch's default thread count on a busy 2-core machine)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
 
 
 def atomic_save(obj: Any, path: str | Path) -> Path:
@@ -95,7 +109,8 @@ class BaseAgent:
         n_envs = n_envs or min(8, episodes)
         envs, owned = make_vector_env(env, n_envs)
         try:
-            return self._evaluate(envs, episodes, deterministic, seed, on_step)
+            with torch_threads(1):
+                return self._evaluate(envs, episodes, deterministic, seed, on_step)
         finally:
             if owned:
                 envs.close()

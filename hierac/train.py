@@ -14,7 +14,7 @@ import torch
 from gymnasium.vector import AutoresetMode
 
 from hierac import hppo
-from hierac.agent import Agent, BaseAgent
+from hierac.agent import Agent, BaseAgent, torch_threads
 from hierac.baselines import BASELINES
 from hierac.config import HPPOConfig, load_config
 from hierac.normalization import RunningMeanStd
@@ -225,44 +225,42 @@ class Trainer:
         """
         cfg = self.config
         n_updates = max(1, math.ceil(total_steps / cfg.batch_size))
-        previous_threads = torch.get_num_threads()
-        torch.set_num_threads(cfg.torch_threads)
         progress = Progress(n_updates * cfg.batch_size, verbose)
         tensorboard = TensorBoardLogger(self.folder.path / "tensorboard", verbose) if self.folder else None
         start = time.perf_counter() - self.elapsed
         try:
-            while self.update_index < n_updates:
-                frac = 1.0 - self.update_index / n_updates if cfg.anneal_lr else 1.0
-                for group in self.optimizer.param_groups:
-                    group["lr"] = frac * cfg.learning_rate
-                diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg)
-                self.update_index += 1
-                self.elapsed = time.perf_counter() - start
-                metrics = {
-                    "update": self.update_index, "steps": self.steps, "time": self.elapsed,
-                    "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
-                    **self.episode_stats(), **diagnostics,
-                }  # fmt: skip
-                self.agent.history.append(metrics)
-                progress.update(metrics)
-                stop = on_update is not None and on_update(metrics) is False
-                stop = stop or (stop_at_success is not None and len(self.episode_successes) == 100
-                                and metrics["success_rate"] >= stop_at_success)  # fmt: skip
-                if self.folder is not None:
-                    self.folder.append_metrics(metrics)
-                    if tensorboard is not None:
-                        tensorboard.log(metrics, self.steps)
-                    if stop or self.update_index % checkpoint_every == 0 or self.update_index == n_updates:
-                        self.folder.save_checkpoint(self.state_dict())
-                if stop:
-                    break
+            with torch_threads(cfg.torch_threads):
+                while self.update_index < n_updates:
+                    frac = 1.0 - self.update_index / n_updates if cfg.anneal_lr else 1.0
+                    for group in self.optimizer.param_groups:
+                        group["lr"] = frac * cfg.learning_rate
+                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg)
+                    self.update_index += 1
+                    self.elapsed = time.perf_counter() - start
+                    metrics = {
+                        "update": self.update_index, "steps": self.steps, "time": self.elapsed,
+                        "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
+                        **self.episode_stats(), **diagnostics,
+                    }  # fmt: skip
+                    self.agent.history.append(metrics)
+                    progress.update(metrics)
+                    stop = on_update is not None and on_update(metrics) is False
+                    stop = stop or (stop_at_success is not None and len(self.episode_successes) == 100
+                                    and metrics["success_rate"] >= stop_at_success)  # fmt: skip
+                    if self.folder is not None:
+                        self.folder.append_metrics(metrics)
+                        if tensorboard is not None:
+                            tensorboard.log(metrics, self.steps)
+                        if stop or self.update_index % checkpoint_every == 0 or self.update_index == n_updates:
+                            self.folder.save_checkpoint(self.state_dict())
+                    if stop:
+                        break
             if self.folder is not None:
                 self.agent.save(self.folder.agent)
         finally:
             progress.close()
             if tensorboard is not None:
                 tensorboard.close()
-            torch.set_num_threads(previous_threads)
         return self.agent
 
     def episode_stats(self) -> dict[str, float]:
