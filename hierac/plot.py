@@ -105,10 +105,13 @@ def aggregate(curves: Sequence[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.n
     }
 
 
-def _group(run_dirs: Sequence[str | Path], labels: Sequence[str] | None) -> dict[str, list[list[dict]]]:
+def group_runs(
+    run_dirs: Sequence[str | Path], labels: Sequence[str] | None = None
+) -> dict[str, list[list[dict[str, float]]]]:
+    """The runs' metrics rows by curve label (``labels``, one per run, or :func:`run_label`), in order."""
     if labels is not None and len(labels) != len(run_dirs):
         raise ValueError(f"{len(labels)} labels for {len(run_dirs)} runs; give one label per run")
-    groups: dict[str, list[list[dict]]] = {}
+    groups: dict[str, list[list[dict[str, float]]]] = {}
     for i, run in enumerate(run_dirs):
         label = labels[i] if labels is not None else run_label(run)
         groups.setdefault(label, []).append(_metrics_rows(run))
@@ -136,7 +139,7 @@ def plot_runs(run_dirs: Sequence[str | Path], out_png: str | Path, labels: Seque
     """
     if not run_dirs:
         raise ValueError("no runs to plot: give at least one run folder")
-    groups = _group(run_dirs, labels)
+    groups = group_runs(run_dirs, labels)
     fig = _figure(11, 4.2)
     from matplotlib.ticker import EngFormatter, PercentFormatter
 
@@ -159,7 +162,7 @@ def plot_runs(run_dirs: Sequence[str | Path], out_png: str | Path, labels: Seque
     ax_success.set_ylim(-0.03, 1.03)
     handles = ax_return.lines or ax_success.lines
     fig.legend(handles=handles, loc="outside lower center", ncols=min(4, len(groups)), frameon=False)
-    fig.suptitle("band: min to max over seeds" if any(len(r) > 1 for r in groups.values()) else "")
+    fig.suptitle("mean over seeds; band: min to max" if any(len(r) > 1 for r in groups.values()) else "")
     return _save(fig, out_png)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import numbers
+import re
 import shutil
 import sys
 import time
@@ -41,7 +42,8 @@ def _duration(seconds: float) -> str:
 def _number(value: Any, spec: str) -> str:
     """``value`` formatted with ``spec``, or ``-`` when missing or NaN (no episode has finished yet)."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "-"
+        width = re.match(r"[<>^]?(\d*)", spec).group(1)  # keep the column's width in plain lines
+        return format("-", f">{width}") if width else "-"
     return format(int(value) if spec.endswith("d") else value, spec)
 
 
