@@ -139,7 +139,12 @@ def plot_runs(run_dirs: Sequence[str | Path], out_png: str | Path, labels: Seque
     """
     if not run_dirs:
         raise ValueError("no runs to plot: give at least one run folder")
-    groups = group_runs(run_dirs, labels)
+    return plot_groups(group_runs(run_dirs, labels), out_png)
+
+
+def plot_groups(groups: dict[str, list[list[dict[str, float]]]], out_png: str | Path, title: str = "") -> Path:
+    """Draw curves from metrics rows grouped by label (each group: one list of rows per seed); see
+    :func:`plot_runs`. The results table uses this with its cells' curves."""
     fig = _figure(11, 4.2)
     from matplotlib.ticker import EngFormatter, PercentFormatter
 
@@ -151,9 +156,9 @@ def plot_runs(run_dirs: Sequence[str | Path], out_png: str | Path, labels: Seque
         legend = f"{label} ({len(runs)} seeds)" if len(runs) > 1 else label
         for ax, key, _ in panels:
             _draw_band(ax, aggregate([_curve(rows, key) for rows in runs]), colour, legend)
-    for ax, key, title in panels:
+    for ax, key, axis_label in panels:
         ax.set_xlabel("env steps")
-        ax.set_ylabel(title)
+        ax.set_ylabel(axis_label)
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))
         ax.grid(alpha=0.3)
         if not ax.lines:
@@ -162,7 +167,8 @@ def plot_runs(run_dirs: Sequence[str | Path], out_png: str | Path, labels: Seque
     ax_success.set_ylim(-0.03, 1.03)
     handles = ax_return.lines or ax_success.lines
     fig.legend(handles=handles, loc="outside lower center", ncols=min(4, len(groups)), frameon=False)
-    fig.suptitle("mean over seeds; band: min to max" if any(len(r) > 1 for r in groups.values()) else "")
+    note = "mean over seeds; band: min to max" if any(len(r) > 1 for r in groups.values()) else ""
+    fig.suptitle(" — ".join(part for part in (title, note) if part))
     return _save(fig, out_png)
 
 
