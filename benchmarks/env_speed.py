@@ -18,6 +18,7 @@ import sys
 import time
 
 import gymnasium as gym
+
 import hierac_envs  # noqa: F401  (registers the ids)
 
 ENV_IDS = (

@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
 import torch
 import yaml
 
 import hierac
+import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
 from hierac.baselines import BASELINES
 from hierac.plot import MissingDependency
 from hierac.runs import AGENT, CHECKPOINT, RunFolder

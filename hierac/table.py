@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
 import numpy as np
 
+import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
 from hierac.train import train
 
 ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")

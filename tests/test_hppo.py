@@ -1,12 +1,11 @@
 """H-PPO maths: GAE, the per-node ratios, gradients of inactive and masked nodes."""
 
+import contextual
 import numpy as np
 import pytest
 import torch
 
-import contextual
-from hierac import HPPOConfig, HybridActorCritic, Trainer, compute_gae, load_tree
-from hierac import hppo
+from hierac import HPPOConfig, HybridActorCritic, Trainer, compute_gae, hppo, load_tree
 
 
 def test_gae_analytic_with_termination_and_truncation():
@@ -142,7 +141,8 @@ def test_per_node_and_joint_ratio_agree_on_a_one_node_tree():
         out = policy(obs)
     batch = hppo.Batch(obs=obs, masks=None, discrete=out.discrete, continuous=out.continuous,
                        log_prob=out.log_prob - 0.3 * torch.rand_like(out.log_prob), values=out.value,
-                       advantages=torch.randn(64), returns=torch.randn(64), valid=torch.ones(64, dtype=torch.bool))  # fmt: skip
+                       advantages=torch.randn(64), returns=torch.randn(64),
+                       valid=torch.ones(64, dtype=torch.bool))  # fmt: skip
     ent = torch.zeros(1)
     per_node, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
     joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)

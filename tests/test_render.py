@@ -3,11 +3,11 @@
 from pathlib import Path
 
 import gymnasium as gym
-import hierac_envs  # noqa: F401
 import numpy as np
 from PIL import Image
 
 import hierac
+import hierac_envs  # noqa: F401
 from hierac.render import describe_action, render_episode
 from hierac.spaces import make_codec
 

@@ -9,10 +9,10 @@ import textwrap
 import time
 from pathlib import Path
 
+import contextual
 import pytest
 import torch
 
-import contextual
 import hierac
 
 CONFIG = dict(n_envs=4, n_steps=32)  # 128 steps per update

@@ -1,5 +1,6 @@
 """hierac.train end to end: learning on contextual tasks, determinism, env kinds, errors, save and load."""
 
+import contextual
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -7,7 +8,6 @@ import torch
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
-import contextual
 import hierac
 from hierac import NonFiniteError, TreeSpaceMismatch
 

@@ -7,6 +7,7 @@ import importlib.util
 import numpy as np
 import pytest
 from gymnasium.error import DependencyNotInstalled
+
 from hierac_envs._canvas import FONT_CHARS, GLYPH_HEIGHT, GLYPH_WIDTH, Canvas, HumanWindow, field_canvas, glyph
 
 WHITE, RED, BLUE = (255, 255, 255), (200, 30, 30), (30, 30, 200)

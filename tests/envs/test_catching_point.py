@@ -6,9 +6,10 @@ import math
 from collections.abc import Callable
 
 import gymnasium as gym
-import hierac_envs.catching_point as cp
 import numpy as np
 import pytest
+
+import hierac_envs.catching_point as cp
 from hierac_envs.catching_point import CATCH, MOVE, CatchingPointEnv, heuristic
 
 ENV_ID = "hierac_envs/CatchingPoint-v0"

@@ -6,9 +6,10 @@ import math
 from collections.abc import Callable
 
 import gymnasium as gym
-import hierac_envs.chase_attack as ca
 import numpy as np
 import pytest
+
+import hierac_envs.chase_attack as ca
 from hierac_envs.chase_attack import ATTACK, RUSH, ChaseAttackEnv, heuristic
 
 ENV_ID = "hierac_envs/ChaseAttack-v0"

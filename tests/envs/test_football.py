@@ -6,11 +6,12 @@ import importlib.util
 import math
 
 import gymnasium as gym
-import hierac_envs  # noqa: F401  (registers the ids)
 import numpy as np
 import pytest
 from gymnasium import spaces
 from gymnasium.error import DependencyNotInstalled
+
+import hierac_envs  # noqa: F401  (registers the ids)
 from hierac_envs._canvas import AGENT_RGB, TARGET_RGB
 from hierac_envs._football_physics import (
     BALL_DECAY,

@@ -6,10 +6,11 @@ from __future__ import annotations
 import math
 
 import gymnasium as gym
-import hierac_envs  # noqa: F401  (registers the ids)
 import numpy as np
 import pytest
 from gymnasium import spaces
+
+import hierac_envs  # noqa: F401  (registers the ids)
 from hierac_envs._football_physics import BALL_RADIUS, GOAL_LINE_X, PLAYER_RADIUS
 from hierac_envs.football import (
     SHOOT_TARGETS_Y,

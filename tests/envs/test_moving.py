@@ -6,9 +6,10 @@ import math
 from collections.abc import Callable
 
 import gymnasium as gym
-import hierac_envs.moving as mv
 import numpy as np
 import pytest
+
+import hierac_envs.moving as mv
 from hierac_envs.moving import ACCELERATE, BRAKE, TURN, MovingEnv, heuristic, stopping_distance
 
 ENV_ID = "hierac_envs/Moving-v0"

@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import hierac_envs  # noqa: F401  (registers the ids)
 import numpy as np
 import pytest
 import yaml
@@ -23,6 +22,8 @@ from gymnasium import spaces
 from gymnasium.error import DependencyNotInstalled
 from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
+
+import hierac_envs  # noqa: F401  (registers the ids)
 from hierac_envs._canvas import AGENT_RGB
 
 TREES = Path(__file__).resolve().parents[2] / "action_trees"
