@@ -196,7 +196,7 @@ class Agent(BaseAgent):
             return obs
         return self.obs_rms.normalize(obs, self.config.obs_clip)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def policy_step(self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool) -> PolicyOutput:
         """One batched forward pass on normalised ``obs``."""
         mask_t = None if masks is None else torch.from_numpy(masks)
