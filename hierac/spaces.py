@@ -236,6 +236,13 @@ def _option_boxes(tree: ActionTree) -> list[spaces.Box]:
     ]
 
 
+def _two_level_params(space: gym.Space) -> gym.Space | None:
+    """The parameter part of a ``Tuple(Discrete(k), params)`` space, or None for any other space."""
+    if isinstance(space, spaces.Tuple) and len(space.spaces) == 2 and isinstance(space.spaces[0], spaces.Discrete):
+        return space.spaces[1]
+    return None
+
+
 class _TwoLevelCodec(Codec):
     """Shared part of the ``Tuple(Discrete(k), ...)`` conventions: every option's parameters are sent."""
 
@@ -275,13 +282,8 @@ class TupleCodec(_TwoLevelCodec):
 
     @classmethod
     def matches(cls, space: gym.Space) -> bool:
-        return (
-            isinstance(space, spaces.Tuple)
-            and len(space.spaces) == 2
-            and isinstance(space.spaces[0], spaces.Discrete)
-            and isinstance(space.spaces[1], spaces.Tuple)
-            and all(isinstance(s, spaces.Box) for s in space.spaces[1].spaces)
-        )
+        params = _two_level_params(space)
+        return isinstance(params, spaces.Tuple) and all(isinstance(s, spaces.Box) for s in params.spaces)
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
@@ -314,13 +316,8 @@ class ConcatCodec(_TwoLevelCodec):
 
     @classmethod
     def matches(cls, space: gym.Space) -> bool:
-        return (
-            isinstance(space, spaces.Tuple)
-            and len(space.spaces) == 2
-            and isinstance(space.spaces[0], spaces.Discrete)
-            and isinstance(space.spaces[1], spaces.Box)
-            and len(space.spaces[1].shape) == 1
-        )
+        params = _two_level_params(space)
+        return isinstance(params, spaces.Box) and len(params.shape) == 1
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
