@@ -1,9 +1,10 @@
 """Configs of the baselines: frozen pydantic models sharing :class:`BaselineConfig`, with documented defaults.
 
 Where the papers fix a value it is the default: replay buffer 10,000 and batches of 32 (Fan et al. 2019 for DQN
-and DDPG), hidden sizes (256, 256, 128, 64) for every network (Fan et al. 2019), P-DQN's and MP-DQN's learning
-rates and soft-update rates from Bester et al.'s code, DDPG's from Lillicrap et al. 2016. Elsewhere the defaults
-follow CleanRL and Stable-Baselines3.
+and DDPG), hidden sizes (256, 256, 128, 64) for every network (Fan et al. 2019), DDPG's soft-update rate 0.001
+(Lillicrap et al. 2016). The two-network rates (Q 1e-3, parameters 1e-4; soft updates 0.01 and 0.001) are our
+choice in the range P-DQN's and MP-DQN's authors use; the rest follows CleanRL and Stable-Baselines3 (DQN: Adam
+1e-4, hard target copy every 500 updates, epsilon 1 -> 0.05 over the first 10% of training).
 """
 
 from __future__ import annotations

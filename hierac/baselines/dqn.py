@@ -15,7 +15,7 @@ from torch import nn
 
 from hierac.agent import register_agent
 from hierac.baselines.config import DQNConfig
-from hierac.baselines.core import BaselineAgent, Learner, masked, masked_argmax, network
+from hierac.baselines.core import BaselineAgent, Learner, Network, masked, masked_argmax
 from hierac.baselines.discretise import discretise
 from hierac.baselines.loop import make_train
 from hierac.baselines.replay import Batch
@@ -41,7 +41,7 @@ class DQNAgent(BaselineAgent):
         return 0
 
     def build_networks(self) -> nn.ModuleDict:
-        return nn.ModuleDict({"q": network(self.obs_size, len(self.actions), self.config)})
+        return nn.ModuleDict({"q": Network(self.obs_size, len(self.actions), self.config)})
 
     def action_masks(self, masks: torch.Tensor | None) -> torch.Tensor | None:
         """``(B, n_actions)`` from the root's ``(B, n_options)`` masks: an action is allowed with its option."""
@@ -66,9 +66,8 @@ class DQNLearner(Learner):
     agent: DQNAgent
     config: DQNConfig
 
-    def __init__(self, agent: DQNAgent, config: DQNConfig):
-        super().__init__(agent, config)
-        self.optimizer = torch.optim.Adam(agent.networks["q"].parameters(), lr=config.learning_rate)
+    def learning_rates(self) -> dict[str, float]:
+        return {"q": self.config.learning_rate}
 
     def update(self, batch: Batch) -> dict[str, float]:
         q_net, q_target = self.agent.networks["q"], self.target["q"]
@@ -87,7 +86,7 @@ class DQNLearner(Learner):
         # Q loss
         q = q_net(batch.obs).gather(1, batch.discrete[:, None]).squeeze(1)  # (B,)
         q_loss = F.smooth_l1_loss(q, td_target)
-        self.optimise(self.optimizer, q_loss, q_net)
+        self.optimise(q_loss, "q")
         self.sync_targets(q=self.config.tau)
         return {"q_loss": q_loss.item(), "q_mean": q.mean().item()}
 

@@ -19,7 +19,7 @@ from torch import nn
 
 from hierac.agent import register_agent
 from hierac.baselines.config import PADDPGConfig
-from hierac.baselines.core import BaselineAgent, Learner, QNetwork, frozen, masked, masked_argmax, network
+from hierac.baselines.core import BaselineAgent, Learner, Network, QNetwork, masked, masked_argmax
 from hierac.baselines.loop import make_train
 from hierac.baselines.replay import Batch
 
@@ -44,9 +44,9 @@ class PADDPGAgent(BaselineAgent):
         return self.n_options + self.n_params
 
     def build_networks(self) -> nn.ModuleDict:
-        actor = network(self.obs_size, self.continuous_size, self.config, out_gain=0.01)
-        if not self.config.inverting_gradients:
-            actor.append(nn.Tanh())
+        # inverting gradients bound linear outputs; without them, tanh does
+        tanh = not self.config.inverting_gradients
+        actor = Network(self.obs_size, self.continuous_size, self.config, out_gain=0.01, tanh=tanh)
         critic = QNetwork(self.obs_size, self.continuous_size, 1, self.selector(), self.config)
         return nn.ModuleDict({"actor": actor, "critic": critic})
 
@@ -68,10 +68,8 @@ class PADDPGLearner(Learner):
     diagnostics = ("q_loss", "q_mean", "actor_loss")
     config: PADDPGConfig
 
-    def __init__(self, agent: PADDPGAgent, config: PADDPGConfig):
-        super().__init__(agent, config)
-        self.critic_optimizer = torch.optim.Adam(agent.networks["critic"].parameters(), lr=config.learning_rate)
-        self.actor_optimizer = torch.optim.Adam(agent.networks["actor"].parameters(), lr=config.actor_learning_rate)
+    def learning_rates(self) -> dict[str, float]:
+        return {"critic": self.config.learning_rate, "actor": self.config.actor_learning_rate}
 
     def update(self, batch: Batch) -> dict[str, float]:
         actor, critic = self.agent.networks["actor"], self.agent.networks["critic"]
@@ -84,18 +82,17 @@ class PADDPGLearner(Learner):
         # critic loss on the stored actor output
         q = critic(batch.obs, batch.continuous).squeeze(1)  # (B,)
         q_loss = F.smooth_l1_loss(q, td_target)
-        self.optimise(self.critic_optimizer, q_loss, critic)
+        self.optimise(q_loss, "critic")
 
         # actor: ascend dQ/da, bounded by inverting gradients
         action = actor(batch.obs)  # (B, K + n_params)
-        with frozen(critic):
-            q_actor = critic(batch.obs, action).squeeze(1)
-            dq_da = torch.autograd.grad(q_actor.sum(), action)[0]
+        q_actor = critic(batch.obs, action).squeeze(1)
+        dq_da = torch.autograd.grad(q_actor.sum(), action)[0]  # (B, K + n_params), no critic weight gradients
         if self.config.inverting_gradients:
             dq_da = invert_gradients(dq_da, action.detach())
         # a surrogate whose gradient w.r.t. the actor's weights is -dq_da . da/dtheta / B
         surrogate = -(action * dq_da).sum(dim=1).mean()
-        self.optimise(self.actor_optimizer, surrogate, actor)
+        self.optimise(surrogate, "actor")
 
         self.sync_targets(critic=self.config.tau, actor=self.config.actor_tau)
         return {"q_loss": q_loss.item(), "q_mean": q.mean().item(), "actor_loss": -q_actor.mean().item()}

@@ -20,7 +20,7 @@ from torch import nn
 
 from hierac.agent import register_agent
 from hierac.baselines.config import MPDQNConfig, PDQNConfig
-from hierac.baselines.core import BaselineAgent, Learner, QNetwork, frozen, masked, masked_argmax, network
+from hierac.baselines.core import BaselineAgent, Learner, Network, QNetwork, masked, masked_argmax
 from hierac.baselines.loop import make_train
 from hierac.baselines.replay import Batch
 
@@ -49,7 +49,7 @@ class PDQNAgent(BaselineAgent):
         return self.n_params
 
     def build_networks(self) -> nn.ModuleDict:
-        actor = nn.Sequential(*network(self.obs_size, self.n_params, self.config, out_gain=0.01), nn.Tanh())
+        actor = Network(self.obs_size, self.n_params, self.config, out_gain=0.01, tanh=True)
         q = self.q_network_cls(self.obs_size, self.n_params, self.n_options, self.selector(), self.config)
         return nn.ModuleDict({"actor": actor, "q": q})
 
@@ -81,10 +81,8 @@ class PDQNLearner(Learner):
     diagnostics = ("q_loss", "q_mean", "actor_loss")
     config: PDQNConfig
 
-    def __init__(self, agent: PDQNAgent, config: PDQNConfig):
-        super().__init__(agent, config)
-        self.q_optimizer = torch.optim.Adam(agent.networks["q"].parameters(), lr=config.learning_rate)
-        self.actor_optimizer = torch.optim.Adam(agent.networks["actor"].parameters(), lr=config.actor_learning_rate)
+    def learning_rates(self) -> dict[str, float]:
+        return {"q": self.config.learning_rate, "actor": self.config.actor_learning_rate}
 
     def update(self, batch: Batch) -> dict[str, float]:
         actor, q_net = self.agent.networks["actor"], self.agent.networks["q"]
@@ -98,12 +96,11 @@ class PDQNLearner(Learner):
         # Q loss on the stored option and parameters
         q = q_net(batch.obs, batch.continuous).gather(1, batch.discrete[:, None]).squeeze(1)  # (B,)
         q_loss = F.smooth_l1_loss(q, td_target)
-        self.optimise(self.q_optimizer, q_loss, q_net)
+        self.optimise(q_loss, "q")
 
         # parameter loss: maximise sum_k Q_k(s, x(s)) w.r.t. x only (Xiong et al. 2018, eq. 7)
-        with frozen(q_net):
-            actor_loss = -q_net(batch.obs, actor(batch.obs)).sum(dim=1).mean()
-            self.optimise(self.actor_optimizer, actor_loss, actor)
+        actor_loss = -q_net(batch.obs, actor(batch.obs)).sum(dim=1).mean()
+        self.optimise(actor_loss, "actor")
 
         self.sync_targets(q=self.config.tau, actor=self.config.actor_tau)
         return {"q_loss": q_loss.item(), "q_mean": q.mean().item(), "actor_loss": actor_loss.item()}

@@ -49,9 +49,7 @@ class ReplayBuffer:
         self.pos = (self.pos + n) % self.capacity
         self.size = min(self.size + n, self.capacity)
 
-    def sample(
-        self, batch_size: int, rng: np.random.Generator, normalize: Callable[[np.ndarray], np.ndarray]
-    ) -> Batch:
+    def sample(self, batch_size: int, rng: np.random.Generator, normalize: Callable[[np.ndarray], np.ndarray]) -> Batch:
         """``batch_size`` transitions drawn uniformly with replacement."""
         rows = rng.integers(0, self.size, batch_size)
         t = torch.from_numpy
