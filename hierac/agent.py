@@ -106,7 +106,8 @@ class BaseAgent:
             ``episodes``, ``success_rate`` (None if the env never reports ``info["success"]``),
             ``mean_return``, ``std_return``, ``mean_length``.
         """
-        n_envs = n_envs or min(8, episodes)
+        if n_envs is None:  # an env instance without a spec cannot be copied: evaluate on it alone
+            n_envs = 1 if isinstance(env, gym.Env) and env.spec is None else min(8, episodes)
         envs, owned = make_vector_env(env, n_envs)
         try:
             with torch_threads(1):

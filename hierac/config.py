@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -86,15 +86,22 @@ class HPPOConfig(BaseModel):
         return cls(hidden_sizes=PAPER_HIDDEN_SIZES, **overrides)
 
 
-def load_config(config: HPPOConfig | dict[str, Any] | str | Path | None) -> HPPOConfig:
-    """An :class:`HPPOConfig` from a config, a dict, a YAML path, or None (the defaults).
+ConfigT = TypeVar("ConfigT", bound=BaseModel)
+
+
+def load_config(config: BaseModel | dict[str, Any] | str | Path | None, cls: type[ConfigT] = HPPOConfig) -> ConfigT:
+    """A ``cls`` (default :class:`HPPOConfig`) from a config of that class, a dict, a YAML path, or None
+    (the defaults).
 
     Raises:
-        ValueError: unknown keys or bad values, naming each field.
+        ValueError: unknown keys or bad values, naming each field; or a config of another class.
+        FileNotFoundError: the YAML path does not exist.
     """
     if config is None:
-        return HPPOConfig()
-    if isinstance(config, HPPOConfig):
+        return cls()
+    if isinstance(config, BaseModel):
+        if type(config) is not cls:
+            raise ValueError(f"expected a {cls.__name__} (or a dict or YAML path), got a {type(config).__name__}")
         return config
     origin = "dict"
     if isinstance(config, (str, Path)):
@@ -103,7 +110,7 @@ def load_config(config: HPPOConfig | dict[str, Any] | str | Path | None) -> HPPO
             raise FileNotFoundError(f"config file not found: {path}")
         config, origin = yaml.safe_load(path.read_text()) or {}, str(path)
     try:
-        return HPPOConfig.model_validate(config)
+        return cls.model_validate(config)
     except ValidationError as exc:
         lines = [f"  {'.'.join(map(str, e['loc'])) or 'config'}: {e['msg']}" for e in exc.errors()]
-        raise ValueError(f"invalid H-PPO config ({origin}):\n" + "\n".join(lines)) from None
+        raise ValueError(f"invalid {cls.__name__} ({origin}):\n" + "\n".join(lines)) from None

@@ -316,8 +316,10 @@ def train(
     if algo != "hppo":
         if algo not in BASELINES:
             raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
-        if run_dir is not None or resume is not None:
-            raise ValueError(f"run folders and resume are only supported for algo='hppo', not {algo!r}")
+        unsupported = {"run_dir": run_dir, "resume": resume, "on_episode": on_episode,
+                       "stop_at_success": stop_at_success}  # fmt: skip
+        if given := [name for name, value in unsupported.items() if value is not None]:
+            raise ValueError(f"{', '.join(given)}: only supported for algo='hppo' so far, not {algo!r}")
         return BASELINES[algo](tree, env, total_steps=total_steps, seed=seed, config=config, codec=codec,
                                verbose=verbose, on_update=on_update)  # fmt: skip
     state = None

@@ -23,7 +23,6 @@ from hierac.baselines.config import (
     MPDQNConfig,
     PADDPGConfig,
     PDQNConfig,
-    load_baseline_config,
 )
 from hierac.baselines.discretise import PAPER_GRIDS, DiscreteActions, discretise
 from hierac.baselines.dqn import DQNAgent, train_dqn
@@ -59,5 +58,4 @@ __all__ = [
     "PDQNAgent",
     "PDQNConfig",
     "discretise",
-    "load_baseline_config",
 ]

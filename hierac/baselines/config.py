@@ -9,11 +9,9 @@ choice in the range P-DQN's and MP-DQN's authors use; the rest follows CleanRL a
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any, Literal
+from typing import Literal
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hierac.config import PAPER_HIDDEN_SIZES
 
@@ -109,28 +107,3 @@ class PADDPGConfig(ParamActorConfig):
     inverting_gradients: bool = Field(
         True, description="Bound the actor's linear outputs by inverting gradients; False: tanh outputs instead."
     )
-
-
-def load_baseline_config(cls: type[BaselineConfig], config: BaselineConfig | dict[str, Any] | str | Path | None):
-    """A ``cls`` from a config of that class, a dict, a YAML path, or None (the defaults).
-
-    Raises:
-        ValueError: unknown keys or bad values, naming each field; or a config of another algorithm.
-    """
-    if config is None:
-        return cls()
-    if isinstance(config, BaseModel):
-        if type(config) is not cls:
-            raise ValueError(f"expected a {cls.__name__} (or a dict or YAML path), got a {type(config).__name__}")
-        return config
-    origin = "dict"
-    if isinstance(config, (str, Path)):
-        path = Path(config)
-        if not path.is_file():
-            raise FileNotFoundError(f"config file not found: {path}")
-        config, origin = yaml.safe_load(path.read_text()) or {}, str(path)
-    try:
-        return cls.model_validate(config)
-    except ValidationError as exc:
-        lines = [f"  {'.'.join(map(str, e['loc'])) or 'config'}: {e['msg']}" for e in exc.errors()]
-        raise ValueError(f"invalid {cls.__name__} ({origin}):\n" + "\n".join(lines)) from None

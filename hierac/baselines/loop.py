@@ -19,9 +19,10 @@ import numpy as np
 import torch
 from gymnasium.vector import AutoresetMode
 
-from hierac.baselines.config import BaselineConfig, load_baseline_config
+from hierac.baselines.config import BaselineConfig
 from hierac.baselines.core import BaselineAgent, Learner
 from hierac.baselines.replay import ReplayBuffer
+from hierac.config import load_config
 from hierac.progress import Progress
 from hierac.spaces import Codec
 from hierac.tree import ActionTree
@@ -72,7 +73,7 @@ class OffPolicyTrainer:
         config: BaselineConfig | dict | str | Path | None = None,
         codec: str | type[Codec] | None = None,
     ):
-        self.config = cfg = load_baseline_config(agent_cls.config_cls, config)
+        self.config = cfg = load_config(config, agent_cls.config_cls)
         ready = setup(tree, env, cfg.n_envs, "sync", codec)  # a mismatch stops here
         self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
         try:

@@ -10,11 +10,12 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import hierac
 from hierac import NonFiniteError
-from hierac.baselines import BASELINES, CONFIGS, DQNConfig, PDQNConfig, load_baseline_config
+from hierac.baselines import BASELINES, CONFIGS, DQNConfig, PDQNConfig
 from hierac.baselines.dqn import DQNAgent, DQNLearner
 from hierac.baselines.loop import OffPolicyTrainer
 from hierac.baselines.paddpg import invert_gradients
 from hierac.baselines.pdqn import MPDQNAgent, PDQNAgent, PDQNLearner
+from hierac.config import load_config
 
 ALGOS = ["dqn", "pdqn", "mpdqn", "paddpg"]
 TINY = dict(hidden_sizes=(32, 32), learning_starts=100, log_interval=100)  # for contract tests, not learning
@@ -164,12 +165,12 @@ def test_inverting_gradients_scale_by_the_room_left_and_turn_back_outside():
 def test_configs_from_dicts_yaml_and_models_and_clear_errors(tmp_path):
     path = tmp_path / "dqn.yaml"
     path.write_text("batch_size: 64\ngrid_sizes: {direction: 8}\n")
-    assert load_baseline_config(DQNConfig, path) == DQNConfig(batch_size=64, grid_sizes={"direction": 8})
-    assert load_baseline_config(DQNConfig, None) == DQNConfig()
+    assert load_config(path, DQNConfig) == DQNConfig(batch_size=64, grid_sizes={"direction": 8})
+    assert load_config(None, DQNConfig) == DQNConfig()
     defaults = PDQNConfig()
     assert (defaults.buffer_size, defaults.batch_size, defaults.hidden_sizes) == (10_000, 32, (256, 256, 128, 64))
     with pytest.raises(ValueError, match=r"invalid DQNConfig \(dict\):\n  batch_szie: Extra inputs"):
-        load_baseline_config(DQNConfig, {"batch_szie": 3})
+        load_config({"batch_szie": 3}, DQNConfig)
     with pytest.raises(ValueError, match="expected a DQNConfig"):
         hierac.train(contextual.TWO_LEVEL_TREE, contextual.TwoLevelConcat, algo="dqn", total_steps=10,
                      config=PDQNConfig(), verbose=0)  # fmt: skip
