@@ -361,6 +361,15 @@ class CanvasRenderMixin:
     def _draw(self) -> np.ndarray:
         raise NotImplementedError
 
+    def _field(self, xy_min: tuple[float, float], xy_max: tuple[float, float]) -> Canvas:
+        """The canvas, cleared, with the field rectangle and its border drawn: where every ``_draw`` starts."""
+        canvas = self.canvas
+        assert canvas is not None  # built in _setup_rendering whenever render_mode is set
+        canvas.clear(BACKGROUND_RGB)
+        canvas.rect(xy_min, xy_max, FIELD_RGB, filled=True)
+        canvas.rect(xy_min, xy_max, BORDER_RGB, width_px=2)
+        return canvas
+
     def render(self) -> np.ndarray | None:
         """Returns the current frame (``"rgb_array"``), or shows it and returns None (``"human"``)."""
         if self.render_mode is None:

@@ -12,9 +12,7 @@ from gymnasium import spaces
 from ._canvas import (
     ACTION_RGB,
     AGENT_RGB,
-    BACKGROUND_RGB,
     BORDER_RGB,
-    FIELD_RGB,
     HIT_RGB,
     TARGET_RGB,
     TEXT_RGB,
@@ -190,11 +188,7 @@ class CatchingPointEnv(CanvasRenderMixin, gym.Env):
         return {"success": success, "attempts_left": self._attempts_left, "distance": self._distance}
 
     def _draw(self) -> np.ndarray:
-        canvas = self.canvas
-        assert canvas is not None  # built in __init__ whenever render_mode is set
-        canvas.clear(BACKGROUND_RGB)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), FIELD_RGB, filled=True)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), BORDER_RGB, width_px=2)
+        canvas = self._field((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF))
         target = (self._target_x, self._target_y)
         canvas.circle(target, CATCH_RADIUS, HIT_RGB if self._caught else TARGET_RGB, filled=False)
         canvas.circle(target, TARGET_DRAW_RADIUS, TARGET_RGB)

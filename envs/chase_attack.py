@@ -12,9 +12,7 @@ from gymnasium import spaces
 from ._canvas import (
     ACTION_RGB,
     AGENT_RGB,
-    BACKGROUND_RGB,
     BORDER_RGB,
-    FIELD_RGB,
     HIT_RGB,
     TARGET_RGB,
     TEXT_RGB,
@@ -211,11 +209,7 @@ class ChaseAttackEnv(CanvasRenderMixin, gym.Env):
         return {"success": success, "hit": self._last_hit, "lives": self._lives, "distance": self._distance}
 
     def _draw(self) -> np.ndarray:
-        canvas = self.canvas
-        assert canvas is not None  # built in __init__ whenever render_mode is set
-        canvas.clear(BACKGROUND_RGB)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), FIELD_RGB, filled=True)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), BORDER_RGB, width_px=2)
+        canvas = self._field((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF))
         runner = (self._runner_x, self._runner_y)
         canvas.circle(runner, RUNNER_DRAW_RADIUS, TARGET_RGB)
         agent = (self._agent_x, self._agent_y)

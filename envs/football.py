@@ -18,9 +18,7 @@ from gymnasium import spaces
 from ._canvas import (
     ACTION_RGB,
     AGENT_RGB,
-    BACKGROUND_RGB,
     BORDER_RGB,
-    FIELD_RGB,
     HIT_RGB,
     TARGET_RGB,
     TEXT_RGB,
@@ -276,12 +274,8 @@ class _FootballEnv(CanvasRenderMixin, gym.Env):
     # rendering -----------------------------------------------------------------------------------
 
     def _draw(self) -> np.ndarray:
-        canvas = self.canvas
-        assert canvas is not None  # built in __init__ whenever render_mode is set
+        canvas = self._field((0.0, -PITCH_HALF_WIDTH), (GOAL_LINE_X, PITCH_HALF_WIDTH))
         p = self._physics
-        canvas.clear(BACKGROUND_RGB)
-        canvas.rect((0.0, -PITCH_HALF_WIDTH), (GOAL_LINE_X, PITCH_HALF_WIDTH), FIELD_RGB, filled=True)
-        canvas.rect((0.0, -PITCH_HALF_WIDTH), (GOAL_LINE_X, PITCH_HALF_WIDTH), BORDER_RGB, width_px=2)
         canvas.line((GOAL_LINE_X, -GOAL_HALF_WIDTH), (GOAL_LINE_X, GOAL_HALF_WIDTH), HIT_RGB, width_px=5)
         for post in POSTS:
             canvas.circle(post, max(POST_RADIUS, POST_DRAW_RADIUS), BORDER_RGB)

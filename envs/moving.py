@@ -12,9 +12,7 @@ from gymnasium import spaces
 from ._canvas import (
     ACTION_RGB,
     AGENT_RGB,
-    BACKGROUND_RGB,
     BORDER_RGB,
-    FIELD_RGB,
     HIT_RGB,
     TARGET_RGB,
     TEXT_RGB,
@@ -221,11 +219,7 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         return {"success": success, "distance": self._distance, "speed": self._speed}
 
     def _draw(self) -> np.ndarray:
-        canvas = self.canvas
-        assert canvas is not None  # built in __init__ whenever render_mode is set
-        canvas.clear(BACKGROUND_RGB)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), FIELD_RGB, filled=True)
-        canvas.rect((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF), BORDER_RGB, width_px=2)
+        canvas = self._field((-FIELD_HALF, -FIELD_HALF), (FIELD_HALF, FIELD_HALF))
         inside = self._distance < TARGET_RADIUS
         canvas.circle((self._target_x, self._target_y), TARGET_RADIUS, HIT_RGB if inside else TARGET_RGB, False, 2)
         c, s = math.cos(self._theta), math.sin(self._theta)

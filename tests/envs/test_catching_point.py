@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import success_rate
 
 import hierac_envs.catching_point as cp
 from hierac_envs.catching_point import CATCH, MOVE, CatchingPointEnv, heuristic
@@ -27,19 +27,6 @@ def placed(agent: tuple[float, float], target: tuple[float, float]) -> CatchingP
     env._target_x, env._target_y = target
     env._distance = math.dist(agent, target)
     return env
-
-
-def success_rate(policy: Callable[[gym.Env, np.ndarray], object], episodes: int = 200) -> float:
-    env = gym.make(ENV_ID)
-    env.action_space.seed(0)
-    wins = 0
-    for seed in range(episodes):
-        obs, info = env.reset(seed=seed)
-        terminated = truncated = False
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(policy(env, obs))
-        wins += info["success"]
-    return wins / episodes
 
 
 @pytest.mark.parametrize("direction", [0.0, 0.7, -2.0, math.pi, -math.pi / 2])
@@ -137,8 +124,8 @@ def test_start_state_and_positions_stay_in_the_field() -> None:
 
 
 def test_heuristic_wins_at_least_90_percent() -> None:
-    assert success_rate(lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
+    assert success_rate(ENV_ID, lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
 
 
 def test_random_policy_wins_under_10_percent() -> None:
-    assert success_rate(lambda env, obs: env.action_space.sample()) < 0.1
+    assert success_rate(ENV_ID, lambda env, obs: env.action_space.sample()) < 0.1

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import success_rate
 
 import hierac_envs.chase_attack as ca
 from hierac_envs.chase_attack import ATTACK, RUSH, ChaseAttackEnv, heuristic
@@ -26,19 +26,6 @@ def placed(agent: tuple[float, float], runner: tuple[float, float], seed: int = 
     env._runner_x, env._runner_y = runner
     env._distance = math.dist(agent, runner)
     return env
-
-
-def success_rate(policy: Callable[[gym.Env, np.ndarray], object], episodes: int = 200) -> float:
-    env = gym.make(ENV_ID)
-    env.action_space.seed(0)
-    wins = 0
-    for seed in range(episodes):
-        obs, info = env.reset(seed=seed)
-        terminated = truncated = False
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(policy(env, obs))
-        wins += info["success"]
-    return wins / episodes
 
 
 def test_rush_moves_the_agent_exactly_the_rush_distance() -> None:
@@ -157,8 +144,8 @@ def test_invalid_option_index_raises() -> None:
 
 
 def test_heuristic_wins_at_least_90_percent() -> None:
-    assert success_rate(lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
+    assert success_rate(ENV_ID, lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
 
 
 def test_random_policy_wins_under_10_percent() -> None:
-    assert success_rate(lambda env, obs: env.action_space.sample()) < 0.1
+    assert success_rate(ENV_ID, lambda env, obs: env.action_space.sample()) < 0.1

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import success_rate
 
 import hierac_envs.moving as mv
 from hierac_envs.moving import ACCELERATE, BRAKE, TURN, MovingEnv, heuristic, stopping_distance
@@ -24,19 +24,6 @@ def placed(xy: tuple[float, float], theta: float, speed: float, target: tuple[fl
     env._target_x, env._target_y = target
     env._distance = math.dist(xy, target)
     return env
-
-
-def success_rate(policy: Callable[[gym.Env, np.ndarray], object], episodes: int = 200) -> float:
-    env = gym.make(ENV_ID)
-    env.action_space.seed(0)
-    wins = 0
-    for seed in range(episodes):
-        obs, info = env.reset(seed=seed)
-        terminated = truncated = False
-        while not (terminated or truncated):
-            obs, _, terminated, truncated, info = env.step(policy(env, obs))
-        wins += info["success"]
-    return wins / episodes
 
 
 @pytest.mark.parametrize(("power", "applied"), [(0.6, 0.6), (1.5, 1.0), (-0.3, 0.0)])
@@ -151,11 +138,11 @@ def test_invalid_option_index_raises() -> None:
 
 
 def test_heuristic_wins_at_least_90_percent() -> None:
-    assert success_rate(lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
+    assert success_rate(ENV_ID, lambda env, obs: heuristic(env.unwrapped, obs)) >= 0.9
 
 
 def test_random_policy_wins_under_10_percent() -> None:
-    assert success_rate(lambda env, obs: env.action_space.sample()) < 0.1
+    assert success_rate(ENV_ID, lambda env, obs: env.action_space.sample()) < 0.1
 
 
 def test_constants_are_gym_hybrids() -> None:
