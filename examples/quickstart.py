@@ -2,9 +2,9 @@
 
     python examples/quickstart.py
 
-Trains for up to 1.5M env steps and stops early once 90% of the last 100 training episodes succeed; with
-seed 0 that came at 947k steps (7 min on a busy 2-core machine; fewer on a quiet one) and the greedy policy
-then won 92.8% of 500 episodes (the paper's H-PPO: 90.45%).
+Trains for up to 1.5M env steps and stops early once 90% of the last 100 training episodes succeed. Measured
+here with seed 0 (2-core machine shared with other jobs): stopped at 873k steps after 243 s, and the greedy
+policy then won 76.0% of 200 episodes (the paper's H-PPO: 90.45%; train longer for more).
 
 Moving (Fan et al. 2019; gym-hybrid's dynamics): ACCELERATE(power), TURN(direction) or BRAKE, to stop inside
 a target area. The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
