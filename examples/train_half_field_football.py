@@ -1,0 +1,17 @@
+"""Train H-PPO on HalfFieldFootball-v0 (Half Field Football (pymunk), Fan et al. 2019) and evaluate it greedily.
+
+    python examples/train_half_field_football.py [--steps N --seed S --out DIR]
+
+Half Field Football (pymunk): DASH, TURN and KICK to score without a goalie.
+These settings are the ones tuned on Moving (lr 1e-3, entropy 0.01); they are not yet tuned for this
+task, and this script has not yet been run to the end: issue 4 tracks reaching the paper's success rate.
+"""
+
+from _common import train_and_evaluate
+
+CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.01}  # the rest: hierac.HPPOConfig defaults
+
+if __name__ == "__main__":
+    train_and_evaluate(
+        "half_field_football.yaml", "hierac_envs/HalfFieldFootball-v0", steps=3_000_000, config=CONFIG, doc=__doc__
+    )
