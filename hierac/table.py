@@ -47,10 +47,13 @@ class Task:
     paper: dict[str, float] = field(default_factory=dict)
 
 
+# tuned on Moving (lr and entropy swept; seed 0 reached 92.8% greedy after 947k steps); other tasks: defaults
+MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+
 TASKS: dict[str, Task] = {
     "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000,
+    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000, hppo=MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
