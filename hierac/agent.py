@@ -15,7 +15,7 @@ import torch
 
 from hierac.config import HPPOConfig
 from hierac.normalization import RunningMeanStd
-from hierac.policy import HybridActorCritic, PolicyOutput
+from hierac.policy import HybridActorCritic
 from hierac.spaces import CODECS, Codec, Layout, make_codec
 from hierac.tree import ActionTree, load_tree
 from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
@@ -189,6 +189,7 @@ class Agent(BaseAgent):
         self.config = config
         self.policy = HybridActorCritic(tree, obs_size, config)
         self.obs_rms = RunningMeanStd((obs_size,))
+        self.rng = np.random.default_rng()  # stochastic actions; the trainer seeds it with the run's seed
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """Flatten to (B, obs_size) and apply the frozen observation statistics."""
@@ -197,15 +198,8 @@ class Agent(BaseAgent):
             return obs
         return self.obs_rms.normalize(obs, self.config.obs_clip)
 
-    @torch.inference_mode()
-    def policy_step(self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool) -> PolicyOutput:
-        """One batched forward pass on normalised ``obs``."""
-        mask_t = None if masks is None else torch.from_numpy(masks)
-        return self.policy(torch.from_numpy(obs), mask_t, deterministic=deterministic, entropy=False)
-
     def act_batch(self, obs, masks, deterministic=True):
-        out = self.policy_step(self.normalize(obs), masks, deterministic)
-        return out.discrete.numpy(), out.continuous.numpy()
+        return self.policy.actor()(self.normalize(obs), masks, deterministic, self.rng)
 
     def state_dict(self) -> dict[str, Any]:
         return {

@@ -1,8 +1,11 @@
 """Sub-actor heads: one class per node kind, looked up in :data:`HEADS` by the node's ``kind``.
 
-A head maps the shared encoding of the state to a distribution over its node's choice, and in one call
-samples (or takes the mode, or evaluates a given action), returning ``(action, log_prob, entropy)``, each
-with a leading batch dimension. Heads know nothing of PPO.
+A head maps the shared encoding of the state to a distribution over its node's choice. Its torch
+``forward`` evaluates given actions (``(log_prob, entropy)``, each with a leading batch dimension) for the
+loss; its ``sampler`` chooses actions in numpy, on views of the same weights, for rollouts and acting: at
+rollout batch sizes torch's per-op overhead is most of the cost (measured with
+``benchmarks/throughput.py --profile``: a batch-8 forward of the CartPole policy took 354 us in torch, the
+numpy path a fraction of it). Heads know nothing of PPO.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import math
 from collections.abc import Callable
 from typing import ClassVar
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -18,6 +22,9 @@ from hierac.tree import NodeInfo
 
 MASKED_LOGIT = -1e8  # logit of a masked option: probability exactly 0 in float32, so no entropy either
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
+
+# (x (B, in_dim) float32, mask (B, k) bool or None, deterministic, rng) -> the chosen actions, batch first
+Sampler = Callable[[np.ndarray, "np.ndarray | None", bool, np.random.Generator], np.ndarray]
 
 
 def init_layer(layer: nn.Linear, gain: float) -> nn.Linear:
@@ -27,21 +34,26 @@ def init_layer(layer: nn.Linear, gain: float) -> nn.Linear:
     return layer
 
 
+def numpy_view(layer: nn.Linear) -> tuple[np.ndarray, np.ndarray]:
+    """``(W.T, b)`` as numpy views of the layer's parameters, so ``x @ W.T + b`` is the layer. Views, not
+    copies: they follow optimiser steps and ``load_state_dict``, which update parameters in place."""
+    return layer.weight.detach().numpy().T, layer.bias.detach().numpy()
+
+
 class Head(nn.Module):
     """Interface of a sub-actor head."""
 
     kind: ClassVar[str]
 
     def forward(
-        self,
-        x: torch.Tensor,
-        mask: torch.Tensor | None = None,
-        action: torch.Tensor | None = None,
-        deterministic: bool = False,
-        entropy: bool = True,
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
-        """Sample (or the mode if ``deterministic``, or evaluate ``action``): ``(action, log_prob, entropy)``;
-        the entropy is None unless asked for."""
+        self, x: torch.Tensor, mask: torch.Tensor | None, action: torch.Tensor, entropy: bool = True
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """``(log_prob, entropy)`` of the given ``action``; the entropy is None unless asked for."""
+        raise NotImplementedError
+
+    def sampler(self) -> Sampler:
+        """A numpy function that samples actions (or takes the mode if ``deterministic``) from the head's
+        current distribution, on views of its weights."""
         raise NotImplementedError
 
 
@@ -67,19 +79,26 @@ class CategoricalHead(Head):
         super().__init__()
         self.logits = init_layer(nn.Linear(in_dim, info.size), 0.01)
 
-    def forward(self, x, mask=None, action=None, deterministic=False, entropy=True):
+    def forward(self, x, mask, action, entropy=True):
         logits = self.logits(x)  # (B, k)
         if mask is not None:
             logits = logits.masked_fill(~mask, MASKED_LOGIT)
         log_probs = torch.log_softmax(logits, dim=-1)
-        probs = log_probs.exp()  # masked options: exactly 0, so never sampled
-        if action is None:
-            # exponential race: argmax p_i / E_i with E_i ~ Exp(1) samples i with probability p_i; a masked
-            # option (p_i = 0 exactly) never wins. Cheaper than torch.multinomial at small batches (measured).
-            race = probs if deterministic else probs / torch.empty_like(probs).exponential_().clamp_(min=1e-20)
-            action = race.argmax(dim=-1)
         log_prob = log_probs.gather(-1, action.unsqueeze(-1)).squeeze(-1)
-        return action, log_prob, -(probs * log_probs).sum(dim=-1) if entropy else None
+        return log_prob, -(log_probs.exp() * log_probs).sum(dim=-1) if entropy else None
+
+    def sampler(self) -> Sampler:
+        weight, bias = numpy_view(self.logits)
+
+        def sample(x, mask, deterministic, rng):
+            logits = x @ weight + bias
+            if mask is not None:
+                logits = np.where(mask, logits, -np.inf)  # a masked option can never win the argmax
+            if not deterministic:  # Gumbel-max: argmax(logits + Gumbel noise) samples softmax(logits)
+                logits = logits + rng.gumbel(size=logits.shape)
+            return logits.argmax(axis=-1)
+
+        return sample
 
 
 @register_head("continuous")
@@ -91,13 +110,22 @@ class GaussianHead(Head):
         self.mean = init_layer(nn.Linear(in_dim, info.size), 0.01)
         self.log_std = nn.Parameter(torch.full((info.size,), float(init_log_std)))
 
-    def forward(self, x, mask=None, action=None, deterministic=False, entropy=True):
+    def forward(self, x, mask, action, entropy=True):
         mean = self.mean(x)  # (B, m)
-        std = self.log_std.exp()
-        if action is None:
-            action = mean if deterministic else mean + std * torch.randn_like(mean)
-        z = (action - mean) / std
+        z = (action - mean) / self.log_std.exp()
         log_prob = (-0.5 * z.pow(2) - self.log_std - _LOG_SQRT_2PI).sum(dim=-1)
         if not entropy:
-            return action, log_prob, None
-        return action, log_prob, (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
+            return log_prob, None
+        return log_prob, (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
+
+    def sampler(self) -> Sampler:
+        weight, bias = numpy_view(self.mean)
+        log_std = self.log_std.detach().numpy()
+
+        def sample(x, mask, deterministic, rng):
+            mean = x @ weight + bias
+            if deterministic:
+                return mean
+            return mean + np.exp(log_std) * rng.standard_normal(mean.shape, dtype=np.float32)
+
+        return sample

@@ -31,7 +31,7 @@ class Batch(NamedTuple):
     returns: torch.Tensor  # (B,)
     valid: torch.Tensor  # (B,) bool: False for the reset step a NEXT_STEP vector env inserts
 
-    def select(self, index: torch.Tensor) -> Batch:
+    def select(self, index: torch.Tensor | slice) -> Batch:
         return Batch(*(None if t is None else t[index] for t in self))
 
 
@@ -53,11 +53,12 @@ def compute_gae(
         terminated: (T, N) the episode reached a terminal state: no bootstrap.
         done: (T, N) the episode ended (terminated or truncated): the advantage chain is cut.
     """
-    advantages = np.zeros_like(rewards, dtype=np.float32)
+    deltas = (rewards + gamma * next_values * (1.0 - terminated) - values).astype(np.float32)  # TD errors
+    decay = (gamma * gae_lambda * (1.0 - done)).astype(np.float32)  # 0 where the episode ended
+    advantages = np.zeros_like(deltas)
     last = np.zeros(rewards.shape[1], dtype=np.float32)
-    for t in reversed(range(rewards.shape[0])):
-        delta = rewards[t] + gamma * next_values[t] * (1.0 - terminated[t]) - values[t]
-        last = delta + gamma * gae_lambda * (1.0 - done[t]) * last
+    for t in reversed(range(rewards.shape[0])):  # A_t = delta_t + gamma * lambda * A_{t+1}
+        last = deltas[t] + decay[t] * last
         advantages[t] = last
     return advantages, advantages + values
 
@@ -125,13 +126,16 @@ def update(
     ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.nodes]
     ent_coefs = torch.tensor([config.entropy_coef(name) for name in names])
+    params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}
     n_updates = 0
     first_dev = None
     for _epoch in range(config.n_epochs):
-        permutation = torch.randperm(batch.obs.shape[0])  # one shuffled permutation per epoch
-        for index in torch.tensor_split(permutation, config.n_minibatches):
-            loss, diag = hppo_loss(policy, batch.select(index), config, ent_coefs)
+        # one shuffled copy per epoch, cut into contiguous minibatches (views: no gather per minibatch)
+        shuffled = batch.select(torch.randperm(batch.obs.shape[0]))
+        bounds = np.linspace(0, batch.obs.shape[0], config.n_minibatches + 1).astype(int)
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            loss, diag = hppo_loss(policy, shuffled.select(slice(start, stop)), config, ent_coefs)
             if not torch.isfinite(loss):
                 raise NonFiniteError(
                     f"the H-PPO loss is not finite (pg_loss {diag['pg_loss']:.4g}, v_loss {diag['v_loss']:.4g}); "
@@ -141,7 +145,7 @@ def update(
                 first_dev = float(diag["ratio_max_dev"])
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), config.max_grad_norm, foreach=True)
+            torch.nn.utils.clip_grad_norm_(params, config.max_grad_norm, foreach=True)
             optimizer.step()
             for key, value in diag.items():
                 sums[key] = sums.get(key, 0) + value

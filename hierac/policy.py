@@ -2,24 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
 import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS, init_layer
+from hierac.heads import HEADS, init_layer, numpy_view
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
 
 _ACTIVATIONS = {"tanh": torch.tanh, "relu": torch.relu}
+_NUMPY_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
 
 
 class PolicyOutput(NamedTuple):
-    """Everything one forward pass gives, batch first."""
+    """What evaluating given actions gives, batch first."""
 
-    discrete: torch.Tensor  # (B, n_discrete_nodes) int64: every discrete node's choice
-    continuous: torch.Tensor  # (B, n_continuous_dims): raw samples in the normalised space
     log_prob: torch.Tensor  # (B, n_nodes): each node's own log-probability
     entropy: torch.Tensor | None  # (B, n_nodes); None when not asked for
     active: torch.Tensor  # (B, n_nodes) bool: is the node on the executed path
@@ -39,6 +40,7 @@ class MLP(nn.Module):
         for size in sizes:
             self.layers.append(init_layer(nn.Linear(in_dim, size), 2**0.5))
             in_dim = size
+        self.activation_name = activation
         self.activation = _ACTIVATIONS[activation]
         self.out_dim = in_dim
 
@@ -46,6 +48,18 @@ class MLP(nn.Module):
         for layer in self.layers:
             x = self.activation(nn.functional.linear(x, layer.weight, layer.bias))
         return x
+
+    def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
+        """The same MLP as a numpy function, on views of the weights."""
+        layers = [numpy_view(layer) for layer in self.layers]
+        activation = _NUMPY_ACTIVATIONS[self.activation_name]
+
+        def forward(x: np.ndarray) -> np.ndarray:
+            for weight, bias in layers:
+                x = activation(x @ weight + bias)
+            return x
+
+        return forward
 
 
 class HybridActorCritic(nn.Module):
@@ -84,54 +98,88 @@ class HybridActorCritic(nn.Module):
     def forward(
         self,
         obs: torch.Tensor,
-        masks: torch.Tensor | None = None,
-        discrete: torch.Tensor | None = None,
-        continuous: torch.Tensor | None = None,
-        deterministic: bool = False,
+        masks: torch.Tensor | None,
+        discrete: torch.Tensor,
+        continuous: torch.Tensor,
         entropy: bool = True,
     ) -> PolicyOutput:
-        """Sample every node (or take modes, or evaluate the given ``discrete``/``continuous`` actions).
+        """Evaluate the given actions: every node's log-probability (and entropy), the executed path, V(s).
 
         Args:
             obs: (B, obs_dim) normalised observations.
             masks: (B, n_mask) bool, True where an option may be chosen; None: all allowed.
-            discrete, continuous: actions to evaluate (both or neither), as in :class:`PolicyOutput`.
-            deterministic: the mode of every head instead of a sample.
-            entropy: compute the entropies (rollouts do not need them: ``PolicyOutput.entropy`` is then None).
+            discrete: (B, n_discrete) int64, every discrete node's choice (the actor's output).
+            continuous: (B, n_continuous) raw samples in the normalised space (the actor's output).
+            entropy: compute the entropies (``PolicyOutput.entropy`` is None otherwise).
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
-        batch = obs.shape[0]
-        choices: dict[int, torch.Tensor] = {}
-        d_out, c_out, log_probs, entropies, actives = [], [], [], [], []
+        log_probs, entropies, actives = [], [], []
         for info in layout.nodes:
             x = features
             if info.conditioned:
                 parent = layout.nodes[info.parent]
-                x = torch.cat([features, nn.functional.one_hot(choices[parent.index], parent.size).float()], -1)
+                choice = discrete[:, layout.column[parent.index]]
+                x = torch.cat([features, nn.functional.one_hot(choice, parent.size).float()], -1)
             if info.kind == "discrete":
                 mask = None if masks is None else masks[:, layout.mask_slices[info.name]]
-                given = None if discrete is None else discrete[:, layout.column[info.index]]
+                action = discrete[:, layout.column[info.index]]
             else:
-                mask, given = None, None if continuous is None else continuous[:, layout.slices[info.index]]
-            action, log_prob, node_entropy = self.heads[info.name](x, mask, given, deterministic, entropy)
-            if info.kind == "discrete":
-                choices[info.index] = action
-                d_out.append(action)
-            else:
-                c_out.append(action)
+                mask, action = None, continuous[:, layout.slices[info.index]]
+            log_prob, node_entropy = self.heads[info.name](x, mask, action, entropy)
             if info.parent is None:
-                actives.append(torch.ones(batch, dtype=torch.bool, device=obs.device))
+                actives.append(torch.ones(obs.shape[0], dtype=torch.bool, device=obs.device))
             else:
-                actives.append(actives[info.parent] & (choices[info.parent] == info.option))
+                parent_choice = discrete[:, layout.column[info.parent]]
+                actives.append(actives[info.parent] & (parent_choice == info.option))
             log_probs.append(log_prob)
             entropies.append(node_entropy)
-        empty = obs.new_zeros((batch, 0))
         return PolicyOutput(
-            discrete=torch.stack(d_out, -1) if d_out else empty.long(),
-            continuous=torch.cat(c_out, -1) if c_out else empty,
             log_prob=torch.stack(log_probs, -1),
             entropy=torch.stack(entropies, -1) if entropy else None,
             active=torch.stack(actives, -1),
             value=self.value(obs),
         )
+
+    def actor(self) -> Actor:
+        """The actor as a numpy function that chooses actions (see :class:`Actor`)."""
+        return Actor(self)
+
+
+class Actor:
+    """Chooses actions with a policy's current weights, in numpy: rollouts and acting go through here, the
+    loss through :meth:`HybridActorCritic.forward`. It works on views of the weights, so it follows optimiser
+    steps; a rollout's old log-probabilities are computed afterwards by the torch forward in one batched pass.
+    """
+
+    def __init__(self, policy: HybridActorCritic):
+        self.layout = policy.layout
+        self.encoder = policy.encoder.numpy_forward()
+        self.samplers = [policy.heads[info.name].sampler() for info in self.layout.nodes]
+
+    def __call__(
+        self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(discrete (B, n_discrete) int64, continuous (B, n_continuous) float32)`` for normalised ``obs``:
+        a sample of every node (the mode if ``deterministic``), as :class:`hierac.spaces.Layout` orders them.
+
+        Every node is sampled for every state, on the executed path or not (the heads run in parallel); a
+        masked option is never chosen.
+        """
+        layout = self.layout
+        features = self.encoder(obs)
+        batch = obs.shape[0]
+        discrete = np.zeros((batch, layout.n_discrete), dtype=np.int64)
+        continuous = np.zeros((batch, layout.n_continuous), dtype=np.float32)
+        for info, sample in zip(layout.nodes, self.samplers):
+            x = features
+            if info.conditioned:
+                parent = layout.nodes[info.parent]
+                one_hot = np.eye(parent.size, dtype=np.float32)[discrete[:, layout.column[parent.index]]]
+                x = np.concatenate([features, one_hot], axis=-1)
+            if info.kind == "discrete":
+                mask = None if masks is None else masks[:, layout.mask_slices[info.name]]
+                discrete[:, layout.column[info.index]] = sample(x, mask, deterministic, rng)
+            else:
+                continuous[:, layout.slices[info.index]] = sample(x, None, deterministic, rng)
+        return discrete, continuous

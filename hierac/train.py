@@ -69,6 +69,7 @@ class Trainer:
         if seed is not None:
             torch.manual_seed(seed)
         self.agent = Agent(self.tree, obs_size, config, self.codec.name)
+        self.agent.rng = np.random.default_rng(seed)
         self.policy = self.agent.policy
         # fused Adam: one kernel for all parameters (measured ~30% faster per step than the default on CPU)
         self.optimizer = torch.optim.Adam(
@@ -101,6 +102,7 @@ class Trainer:
             "episode_returns": list(self.episode_returns), "episode_successes": list(self.episode_successes),
             "return_rms": {k: torch.as_tensor(v) for k, v in self.return_rms.state_dict().items()},
             "torch_rng": torch.get_rng_state(),
+            "numpy_rng": self.agent.rng.bit_generator.state,
             "history": self.agent.history,
         }  # fmt: skip
 
@@ -121,6 +123,7 @@ class Trainer:
         self.episode_successes.extend(state["episode_successes"])
         self.return_rms.load_state_dict({k: v.numpy() for k, v in state["return_rms"].items()})
         torch.set_rng_state(state["torch_rng"])
+        self.agent.rng.bit_generator.state = state["numpy_rng"]
         seed = None if self.seed is None else self.seed + 7919 * self.update_index  # new episodes, reproducibly
         self.obs, self.info = self.envs.reset(seed=seed)
         self._prev_done[:] = False
@@ -147,16 +150,21 @@ class Trainer:
         return reward / np.sqrt(self.return_rms.var + 1e-8)
 
     def collect(self) -> hppo.Batch:
-        """Run ``n_steps`` in every env; return the flattened batch with GAE advantages."""
+        """Run ``n_steps`` in every env; return the flattened batch with GAE advantages.
+
+        Actions are chosen by the numpy :class:`~hierac.policy.Actor`; their log-probabilities and the values
+        are computed after the rollout by the torch policy in one batched pass (the weights do not change
+        within a rollout), so the first minibatch's ratios are exactly 1.
+        """
         buf, cfg = self.buffer, self.config
+        actor = self.policy.actor()
+        bootstrap_obs, bootstrap_at = [], []  # final observations of truncated episodes, and where they go
         for t in range(cfg.n_steps):
             obs = self._observe(self.obs, self.steps)
             masks = self.policy.layout.masks_from_info(self.info, self.n) if cfg.use_action_masks else None
-            out = self.agent.policy_step(obs, masks, deterministic=False)
             buf.obs[t] = obs
             buf.masks[t] = True if masks is None else masks
-            buf.discrete[t], buf.continuous[t] = out.discrete.numpy(), out.continuous.numpy()
-            buf.log_prob[t], buf.values[t] = out.log_prob.numpy(), out.value.numpy()
+            buf.discrete[t], buf.continuous[t] = actor(obs, masks, False, self.agent.rng)
             # a NEXT_STEP vector env spends the step after an episode end on a reset: not a transition
             valid = ~self._prev_done if self.mode == AutoresetMode.NEXT_STEP else np.ones(self.n, dtype=bool)
             buf.valid[t] = valid
@@ -171,23 +179,31 @@ class Trainer:
                 final = np.stack([np.asarray(o, dtype=np.float32).ravel() for o in self.info["final_obs"][done]])
                 check_finite("final observation", final, self.env_name, self.steps)
                 if truncated.any():  # bootstrap V(final obs) on time limits
-                    final = self.agent.normalize(final[truncated[done]])
-                    buf.bootstrap[t, truncated] = self.agent.policy_step(final, None, False).value.numpy()
+                    bootstrap_obs.append(self.agent.normalize(final[truncated[done]]))
+                    bootstrap_at.append((t, np.flatnonzero(truncated)))
             self._record_episodes(reward, done & valid, valid)
             self._prev_done = done
             self.steps += int(valid.sum())
 
-        # bootstrap value if not done
+        flat = lambda a: torch.from_numpy(a.reshape(cfg.batch_size, *a.shape[2:]))  # noqa: E731
+        masks = None if buf.masks.all() else flat(buf.masks)
         with torch.no_grad():
-            last_value = self.agent.policy.value(torch.from_numpy(self.agent.normalize(self.obs))).numpy()
+            out = self.policy(flat(buf.obs), masks, flat(buf.discrete), flat(buf.continuous), entropy=False)
+            extra = np.concatenate([self.agent.normalize(self.obs), *bootstrap_obs])
+            extra_values = self.policy.value(torch.from_numpy(extra)).numpy()
+        buf.log_prob[:] = out.log_prob.numpy().reshape(buf.log_prob.shape)
+        buf.values[:] = out.value.numpy().reshape(buf.values.shape)
+        last_value, start = extra_values[: self.n], self.n
+        for t, envs in bootstrap_at:
+            buf.bootstrap[t, envs] = extra_values[start : start + len(envs)]
+            start += len(envs)
+
         next_values = np.concatenate([buf.values[1:], last_value[None]])
         if self.mode == AutoresetMode.SAME_STEP:
             next_values = np.where(buf.truncated, buf.bootstrap, next_values)
         advantages, returns = hppo.compute_gae(
             buf.rewards, buf.values, next_values, buf.terminated, buf.done, cfg.gamma, cfg.gae_lambda
         )
-        flat = lambda a: torch.from_numpy(a.reshape(cfg.batch_size, *a.shape[2:]))  # noqa: E731
-        masks = None if buf.masks.all() else flat(buf.masks)
         return hppo.Batch(
             obs=flat(buf.obs), masks=masks, discrete=flat(buf.discrete), continuous=flat(buf.continuous),
             log_prob=flat(buf.log_prob), values=flat(buf.values), advantages=flat(advantages),

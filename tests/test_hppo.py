@@ -113,36 +113,88 @@ TREE = load_tree(contextual.THREE_LEVEL_TREE)
 def test_masked_options_are_never_sampled_and_their_logits_get_no_gradient():
     torch.manual_seed(0)
     policy = HybridActorCritic(TREE, 5, HPPOConfig())
-    obs = torch.randn(4000, 5)
-    masks = torch.ones(4000, policy.layout.n_mask, dtype=torch.bool)
+    actor, rng = policy.actor(), np.random.default_rng(0)
+    obs = rng.standard_normal((4000, 5)).astype(np.float32)
+    masks = np.ones((4000, policy.layout.n_mask), dtype=bool)
     root = policy.layout.mask_slices["action"]
     masks[:2000, root.start + 1] = False  # "wait" masked in the first half
     masks[2000:, root.start] = False  # "move" masked in the second half
-    out = policy(obs, masks)
-    choice = out.discrete[:, 0]
+    choice = actor(obs, masks, False, rng)[0][:, 0]
     assert not (choice[:2000] == 1).any() and not (choice[2000:] == 0).any()
     assert (choice[:2000] == 0).any() and (choice[2000:] == 1).any()
-    greedy = policy(obs, masks, deterministic=True).discrete[:, 0]
+    greedy = actor(obs, masks, True, rng)[0][:, 0]
     assert not (greedy[:2000] == 1).any() and not (greedy[2000:] == 0).any()
     # the masked option contributes nothing to the entropy and its logit gets no gradient
-    logits = policy.heads["action"].logits(policy.encoder(obs[:1])).detach().requires_grad_(True)
+    masks = torch.from_numpy(masks)
+    logits = policy.heads["action"].logits(policy.encoder(torch.from_numpy(obs[:1]))).detach().requires_grad_(True)
     masked = logits.masked_fill(~masks[:1, root], -1e8)
     log_probs = torch.log_softmax(masked, -1)
     (-(log_probs.exp() * log_probs).sum()).backward()
     assert logits.grad[0, 1] == 0.0 and logits.grad[0, 0] != 0.0
 
 
+CONDITIONED_TREE = load_tree("""
+name: conditioned
+conditioning: parent
+root:
+  kind: discrete
+  options:
+    a: {kind: continuous, params: {x: [0, 1], y: [-5, 5]}}
+    b: {kind: discrete, options: {u: null, v: null, w: null}}
+""")
+
+
+def test_the_numpy_actor_samples_the_distributions_the_torch_policy_evaluates():
+    """Actions come from the numpy actor, log-probabilities from torch: the two must describe one policy.
+    On one state repeated, the sampled frequencies and moments match the torch distributions (per parent
+    choice, as the children are conditioned on it), and the greedy action is their mode."""
+    torch.manual_seed(0)
+    policy = HybridActorCritic(CONDITIONED_TREE, 3, HPPOConfig(init_log_std=-0.5))
+    with torch.no_grad():  # away from uniform and zero-mean (root probabilities 0.23 / 0.77 here)
+        for p in policy.parameters():
+            p.add_(0.2 * torch.randn_like(p))
+    layout, n = policy.layout, 40_000
+    obs = np.tile(np.array([[0.3, -0.7, 1.1]], np.float32), (n, 1))
+    discrete, continuous = policy.actor()(obs, None, False, np.random.default_rng(1))
+    root, b = layout.column[0], layout.column[layout.tree.node_index["b"]]
+    x = torch.from_numpy(obs[:1])
+    features = policy.encoder(x)
+    with torch.no_grad():
+        root_probs = torch.softmax(policy.heads["action"].logits(features), -1)[0].numpy()
+        np.testing.assert_allclose(np.bincount(discrete[:, root], minlength=2) / n, root_probs, atol=0.01)
+        for choice in (0, 1):  # each child sees the one-hot of the root's choice
+            rows = discrete[:, root] == choice
+            conditioned = torch.cat([features, torch.eye(2)[choice : choice + 1]], -1)
+            mean = policy.heads["a"].mean(conditioned)[0].numpy()
+            np.testing.assert_allclose(continuous[rows].mean(0), mean, atol=0.02)  # the two means differ by 0.13
+            np.testing.assert_allclose(continuous[rows].std(0), np.exp(policy.heads["a"].log_std.numpy()), rtol=0.05)
+            b_probs = torch.softmax(policy.heads["b"].logits(conditioned), -1)[0].numpy()
+            np.testing.assert_allclose(np.bincount(discrete[rows, b], minlength=3) / rows.sum(), b_probs, atol=0.02)
+    greedy, greedy_continuous = policy.actor()(obs[:1], None, True, np.random.default_rng(2))
+    assert greedy[0, root] == root_probs.argmax()
+    conditioned = torch.cat([features, torch.eye(2)[greedy[0, root] : greedy[0, root] + 1]], -1)
+    with torch.no_grad():
+        np.testing.assert_allclose(greedy_continuous[0], policy.heads["a"].mean(conditioned)[0].numpy(), rtol=1e-5)
+
+
+def _sampled_batch(policy, n, shift=0.0):
+    """A batch of ``n`` random states with actions from the actor and old log-probs ``shift`` below the truth."""
+    obs = np.random.default_rng(0).standard_normal((n, policy.encoder.layers[0].in_features)).astype(np.float32)
+    discrete, continuous = policy.actor()(obs, None, False, np.random.default_rng(1))
+    obs, discrete, continuous = map(torch.from_numpy, (obs, discrete, continuous))
+    with torch.no_grad():
+        out = policy(obs, None, discrete, continuous)
+    return hppo.Batch(obs=obs, masks=None, discrete=discrete, continuous=continuous, log_prob=out.log_prob - shift,
+                      values=out.value, advantages=torch.randn(n), returns=torch.randn(n),
+                      valid=torch.ones(n, dtype=torch.bool))  # fmt: skip
+
+
 def test_per_node_and_joint_ratio_agree_on_a_one_node_tree():
     tree = load_tree("name: one\nroot: {kind: discrete, options: {a: null, b: null, c: null}}")
     torch.manual_seed(0)
     policy = HybridActorCritic(tree, 3, HPPOConfig())
-    obs = torch.randn(64, 3)
-    with torch.no_grad():
-        out = policy(obs)
-    batch = hppo.Batch(obs=obs, masks=None, discrete=out.discrete, continuous=out.continuous,
-                       log_prob=out.log_prob - 0.3 * torch.rand_like(out.log_prob), values=out.value,
-                       advantages=torch.randn(64), returns=torch.randn(64),
-                       valid=torch.ones(64, dtype=torch.bool))  # fmt: skip
+    batch = _sampled_batch(policy, 64)
+    batch = batch._replace(log_prob=batch.log_prob - 0.3 * torch.rand_like(batch.log_prob))
     ent = torch.zeros(1)
     per_node, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
     joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)
@@ -152,17 +204,11 @@ def test_per_node_and_joint_ratio_agree_on_a_one_node_tree():
 def test_per_node_ratio_differs_from_joint_when_nodes_move_apart():
     torch.manual_seed(0)
     policy = HybridActorCritic(TREE, 5, HPPOConfig())
-    obs = torch.randn(256, 5)
-    with torch.no_grad():
-        out = policy(obs)
-    shift = torch.zeros_like(out.log_prob)
-    shift[:, 1:] = 0.5  # children's old log-probs differ: the joint ratio multiplies them, per-node does not
-    batch = hppo.Batch(obs=obs, masks=None, discrete=out.discrete, continuous=out.continuous,
-                       log_prob=out.log_prob - shift, values=out.value, advantages=torch.randn(256),
-                       returns=torch.randn(256), valid=torch.ones(256, dtype=torch.bool))  # fmt: skip
+    shift = torch.zeros(len(TREE.nodes))
+    shift[1:] = 0.5  # children's old log-probs differ: the joint ratio multiplies them, per-node does not
+    batch = _sampled_batch(policy, 256, shift)
     ent = torch.zeros(len(TREE.nodes))
-    _, diag = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
-    per_node, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
+    per_node, diag = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="per_node"), ent)
     joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)
     assert not torch.isclose(per_node, joint)
     assert diag["approx_kl"][0] == 0.0 and diag["approx_kl"][1] > 0.0  # the root's own ratio is 1

@@ -1,0 +1,39 @@
+"""hierac's lean SAME_STEP vector env gives exactly what gymnasium's SyncVectorEnv gives."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import hierac_envs  # noqa: F401
+from hierac.vector import SameStepSyncVectorEnv
+
+
+def _assert_same(a, b, where):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for key in a:
+            _assert_same(a[key], b[key], f"{where}[{key!r}]")
+    elif isinstance(a, tuple) or (isinstance(a, np.ndarray) and a.dtype == object):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _assert_same(x, y, f"{where}[{i}]")
+    else:
+        np.testing.assert_array_equal(a, b, err_msg=where)
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "hierac_envs/CatchingPoint-v0", "hierac_envs/Football3Level-v0"])
+def test_same_step_vector_env_matches_gymnasium(env_id):
+    fns = [lambda: gym.make(env_id)] * 3
+    ours, theirs = SameStepSyncVectorEnv(fns), SyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP)
+    _assert_same(ours.reset(seed=5), theirs.reset(seed=5), "reset")
+    ours.action_space.seed(0)
+    ended = 0
+    for step in range(400):
+        action = ours.action_space.sample()
+        mine, reference = ours.step(action), theirs.step(action)
+        _assert_same(mine, reference, f"step {step}")
+        ended += int(np.sum(mine[2] | mine[3]))
+    assert ended >= 3  # episode ends, with final_obs / final_info, were compared too
+    ours.close()
+    theirs.close()
