@@ -30,6 +30,7 @@ import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
 from hierac.train import train
+from hierac.tree import ActionTree, load_tree
 
 ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")
 LABELS = {"hppo": "H-PPO", "pdqn": "P-DQN", "mpdqn": "MP-DQN", "paddpg": "PA-DDPG", "dqn": "DQN"}
@@ -45,6 +46,12 @@ class Task:
     steps: int  # env steps per cell in the full table
     hppo: dict[str, Any] = field(default_factory=dict)  # HPPOConfig fields
     paper: dict[str, float] = field(default_factory=dict)
+    conditioning: str = "none"  # the tree's default head conditioning: "none" (the paper's) or "parent"
+    stop_at_success: float | None = None  # stop a cell early at this training success rate (H-PPO only)
+
+    def load_tree(self) -> ActionTree:
+        tree = load_tree(TREES / self.tree)
+        return tree if self.conditioning == tree.conditioning else load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
 # tuned on Moving (lr and entropy swept; seed 0 reached 92.8% greedy after 947k steps); other tasks: defaults
@@ -69,16 +76,16 @@ def cell_path(out: Path, task: str, algo: str, seed: int) -> Path:
     return out / "cells" / task / f"{algo}_seed{seed}.json"
 
 
-def run_cell(task_name: str, algo: str, seed: int, steps: int, episodes: int, out: str) -> dict[str, Any]:
-    """Train and evaluate one cell and write its JSON atomically; returns the cell."""
-    task = TASKS[task_name]
-    config = task.hppo if algo == "hppo" else None
+def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int, out: str) -> dict[str, Any]:
+    """Train and evaluate one cell and write its JSON atomically to ``cell_path``; returns the cell."""
+    hppo = algo == "hppo"
     start = time.perf_counter()
-    agent = train(TREES / task.tree, task.env, total_steps=steps, seed=seed, config=config, algo=algo,
-                         verbose=0)  # fmt: skip
+    agent = train(task.load_tree(), task.env, total_steps=steps, seed=seed, config=task.hppo if hppo else None,
+                  algo=algo, verbose=0, stop_at_success=task.stop_at_success if hppo else None)  # fmt: skip
     train_time = time.perf_counter() - start
     stats = agent.evaluate(task.env, episodes=episodes, seed=10_000 + seed)
-    curve = [{k: m.get(k, math.nan) for k in ("steps", "time", "success_rate", "return_mean")} for m in agent.history]
+    keys = ("steps", "time", "episodes", "success_rate", "return_mean")
+    curve = [{k: m.get(k, math.nan) for k in keys} for m in agent.history]
     cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "train_time": train_time,
             "eval": stats, "curve": curve}  # fmt: skip
     path = cell_path(Path(out), task_name, algo, seed)
@@ -87,6 +94,15 @@ def run_cell(task_name: str, algo: str, seed: int, steps: int, episodes: int, ou
     tmp.write_text(json.dumps(cell, allow_nan=True))
     os.replace(tmp, path)
     return cell
+
+
+def first_reach(curve: list[dict[str, float]], rate: float) -> tuple[float, float] | None:
+    """``(env steps, seconds)`` at the first update where the training success rate over the last 100
+    episodes reached ``rate`` (a fraction), or None if it never did."""
+    for point in curve:
+        if point.get("episodes", 100) >= 100 and point["success_rate"] >= rate:
+            return point["steps"], point["time"]
+    return None
 
 
 def load_cells(out: Path) -> list[dict[str, Any]]:
@@ -162,7 +178,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"{len(todo)} cells, {len(todo) - len(pending)} already done, {len(pending)} to run", flush=True)
     start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_cell, t, a, s, n, episodes, str(args.out)) for t, a, s, n in pending]
+        futures = [pool.submit(run_cell, t, TASKS[t], a, s, n, episodes, str(args.out)) for t, a, s, n in pending]
         for i, future in enumerate(futures, 1):
             cell = future.result()
             elapsed = time.perf_counter() - start

@@ -1,0 +1,140 @@
+"""What general trees need beyond the paper, measured: two levels against three, action masks, conditioning.
+
+    python examples/tree_study.py                   # every comparison, 3 seeds, 2 processes (about an hour here)
+    python examples/tree_study.py --only masks --seeds 2 --jobs 1
+    python examples/tree_study.py --steps 4096 --seeds 1 --episodes 10 --out /tmp/study   # a smoke test
+
+Comparisons (H-PPO throughout, each variant over the same seeds and budget):
+
+- ``levels``: HalfFieldFootball-v0 with its two-level tree against Football3Level-v0 with its three-level
+  tree (action_trees/football_3level.yaml), both 1M env steps;
+- ``masks``: Football3Level-v0 with its per-node mask (info["action_masks"]) against the same run with
+  ``use_action_masks=False`` (the env then turns a ball action chosen without the ball into a no-op);
+- ``conditioning``: the paper's parallel heads against ``conditioning: parent`` (each child head also sees
+  the one-hot of its parent's choice), on Football3Level-v0 and on Moving-v0.
+
+Each cell trains with ``hierac.train`` and evaluates the final policy greedily over 500 episodes; cells are
+JSON files under ``results/study/cells/`` (a rerun skips finished ones). ``results/tree_study.md`` gets one
+table per comparison (greedy success, mean episode reward, env steps and wall time until the training
+success over the last 100 episodes first reached the comparison's threshold) and ``results/study_<name>.png``
+the learning curves (training success rate and episode reward against env steps, mean and range over seeds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from hierac.plot import plot_groups
+from hierac.table import Task, cell_path, first_reach, load_cells, run_cell
+
+ROOT = Path(__file__).resolve().parent.parent
+# Football: lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0, 1M steps: ent_coef 0.01
+# on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std grew to ~0.8 of the
+# range), entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on every head is used.
+FOOTBALL = {"learning_rate": 1e-3, "ent_coef": 0.001}
+# Moving: the settings of examples/train_moving.py; cells stop at the paper's 90.45% training success.
+MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
+
+RUNS = {
+    "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000, FOOTBALL),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_000_000, FOOTBALL),
+    "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000,
+                                     {**FOOTBALL, "use_action_masks": False}),
+    "football_3level_conditioned": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000,
+                                        FOOTBALL, conditioning="parent"),
+    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, stop_at_success=0.9045),
+    "moving_conditioned": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, conditioning="parent",
+                               stop_at_success=0.9045),
+}  # fmt: skip
+
+# comparison -> (threshold of training success for the learning-speed columns, {label: run})
+COMPARISONS = {
+    "levels": (0.9, {"HalfFieldFootball-v0, two levels": "half_field_football",
+                     "Football3Level-v0, three levels": "football_3level"}),
+    "masks": (0.9, {"Football3Level-v0, with masks": "football_3level",
+                    "Football3Level-v0, use_action_masks=False": "football_3level_no_masks"}),
+    "conditioning": (0.9, {"Football3Level-v0, parallel heads": "football_3level",
+                           "Football3Level-v0, conditioning: parent": "football_3level_conditioned",
+                           "Moving-v0, parallel heads": "moving",
+                           "Moving-v0, conditioning: parent": "moving_conditioned"}),
+}  # fmt: skip
+
+
+def _row(label: str, cells: list[dict], threshold: float) -> str:
+    success = [100 * c["eval"]["success_rate"] for c in cells]
+    reached = [r for r in (first_reach(c["curve"], threshold) for c in cells) if r is not None]
+    steps = f"{np.mean([r[0] for r in reached]):,.0f}" if reached else "not reached"
+    seconds = f"{np.mean([r[1] for r in reached]):.0f} s" if reached else "–"
+    per_seed = " / ".join(f"{s:.1f}" for s in success)
+    return (
+        f"| {label} | {np.mean(success):.2f} ± {np.std(success):.2f} ({per_seed}) "
+        f"| {np.mean([c['eval']['mean_return'] for c in cells]):.3f} | {steps} ({len(reached)}/{len(cells)}) "
+        f"| {seconds} | {np.mean([c['curve'][-1]['steps'] for c in cells]):,.0f} "
+        f"| {np.mean([c['train_time'] for c in cells]) / 60:.1f} min |"
+    )
+
+
+def write_report(out: Path, names: list[str], command: str, wall: float) -> Path:
+    cells = load_cells(out / "study")
+    lines = [
+        "# Beyond the paper: levels, masks, conditioning", "",
+        f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation, 2-core machine; "
+        f"cells of earlier invocations are reused). Greedy success over {cells[0]['eval']['episodes']} episodes "
+        "per seed, in %, mean ± SD "
+        "over seeds (each seed in brackets); learning speed: the env steps and wall time until the training "
+        "success rate over the last 100 episodes first reached the threshold (mean over the seeds that did).", "",
+    ]  # fmt: skip
+    for name in names:
+        threshold, variants = COMPARISONS[name]
+        lines += [f"## {name}", "", f"![{name}](study_{name}.png)", "",
+                  f"| Variant | Greedy success % | Mean episode reward | Env steps to {threshold:.0%} training "
+                  f"success (seeds) | Time to {threshold:.0%} | Env steps trained | Train time / seed |",
+                  "|---|---|---|---|---|---|---|"]  # fmt: skip
+        groups = {}
+        for label, run in variants.items():
+            group = [c for c in cells if c["task"] == run]
+            if group:
+                lines.append(_row(label, group, threshold))
+                groups[label] = [c["curve"] for c in group]
+        lines.append("")
+        if groups:
+            plot_groups(groups, out / f"study_{name}.png", title=name)
+    path = out / "tree_study.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", nargs="+", choices=list(COMPARISONS), default=list(COMPARISONS))
+    parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per variant (default 3)")
+    parser.add_argument("--jobs", type=int, default=2, help="cells trained in parallel processes (default 2)")
+    parser.add_argument("--episodes", type=int, default=500, help="greedy evaluation episodes (default 500)")
+    parser.add_argument("--steps", type=int, help="env steps per cell (default: each run's budget; for smoke tests)")
+    parser.add_argument("--out", type=Path, default=ROOT / "results", help="output folder (default results/)")
+    args = parser.parse_args()
+    runs = sorted({run for name in args.only for run in COMPARISONS[name][1].values()})
+    todo = [(run, seed) for seed in range(args.seeds) for run in runs
+            if not cell_path(args.out / "study", run, "hppo", seed).exists()]  # fmt: skip
+    print(f"{len(runs) * args.seeds} cells, {len(todo)} to run", flush=True)
+    start = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(run_cell, run, RUNS[run], "hppo", seed, args.steps or RUNS[run].steps, args.episodes,
+                               str(args.out / "study")) for run, seed in todo]  # fmt: skip
+        for future in futures:
+            cell = future.result()
+            print(f"{cell['task']} seed {cell['seed']}: greedy {cell['eval']['success_rate']:.1%} after "
+                  f"{cell['curve'][-1]['steps']:,} steps, {cell['train_time']:.0f} s", flush=True)  # fmt: skip
+    command = "python examples/tree_study.py " + " ".join(sys.argv[1:])
+    print(f"wrote {write_report(args.out, args.only, command.strip(), time.perf_counter() - start)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
