@@ -31,15 +31,14 @@ from pathlib import Path
 import numpy as np
 
 from hierac.plot import plot_groups
-from hierac.table import Task, cell_path, first_reach, load_cells, run_cell
+from hierac.table import FOOTBALL_HPPO, MOVING_HPPO, Task, cell_path, first_reach, load_cells, run_cell
 
 ROOT = Path(__file__).resolve().parent.parent
-# Football: lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0, 1M steps: ent_coef 0.01
-# on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std grew to ~0.8 of the
-# range), entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on every head is used.
-FOOTBALL = {"learning_rate": 1e-3, "ent_coef": 0.001}
-# Moving: the settings of examples/train_moving.py; cells stop at the paper's 90.45% training success.
-MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
+# Football: hierac.table's settings, lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0,
+# 1M steps: ent_coef 0.01 on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std
+# grew to ~0.8 of the range); entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on
+# every head reached 98.2% greedy. Moving: hierac.table's settings; its cells stop at the paper's 90.45%.
+FOOTBALL, MOVING = FOOTBALL_HPPO, MOVING_HPPO
 
 RUNS = {
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000, FOOTBALL),

@@ -51,21 +51,29 @@ class Task:
 
     def load_tree(self) -> ActionTree:
         tree = load_tree(TREES / self.tree)
-        return tree if self.conditioning == tree.conditioning else load_tree({**tree.to_dict(), "conditioning": self.conditioning})
+        if self.conditioning == tree.conditioning:
+            return tree
+        return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
-# tuned on Moving (lr and entropy swept; seed 0 reached 92.8% greedy after 947k steps); other tasks: defaults
-MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+# H-PPO settings per task (the rest: HPPOConfig defaults). Tuned on seed 0 (sweeps of lr and entropy, on the
+# code before the numpy actor, except Football): Moving reached 94.2% greedy after 753k steps, CatchingPoint
+# 99.0% after 164k (both stopped at the paper's rate); Football3Level 98.2% greedy after 1M steps (see
+# examples/tree_study.py). ChaseAttack is untuned: 10% training success at 200k steps with lr 1e-3 and
+# ent_coef 0.01.
+MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
+CATCHING_POINT_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
 
 TASKS: dict[str, Task] = {
-    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000,
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCHING_POINT_HPPO,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000, hppo=MOVING_HPPO,
+    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
-                                paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_000_000,
+                                FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
 EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"
@@ -120,8 +128,8 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
         f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation; cells of earlier "
         "invocations are reused). Greedy evaluation of each seed's final policy; success rate and SD in %.", "",
         "| Task | Algorithm | Success rate | SD | Mean episode reward | Paper success | Seeds | Env steps "
-        "| Train time / seed |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| Train time / seed | Env steps to the paper's H-PPO rate (seeds) | Time to it |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for task_name, task in TASKS.items():
         for algo in ALGOS:
@@ -130,10 +138,15 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
                 continue
             success = [100 * (c["eval"]["success_rate"] or 0.0) for c in group]
             reward = [c["eval"]["mean_return"] for c in group]
+            reached = [r for r in (first_reach(c["curve"], task.paper["hppo"] / 100) for c in group) if r]
+            speed = f"– (0/{len(group)}) | –"
+            if reached:
+                steps, seconds = np.mean(reached, axis=0)
+                speed = f"{steps:,.0f} ({len(reached)}/{len(group)}) | {seconds:.0f} s"
             lines.append(
                 f"| {task_name} | {LABELS[algo]} | {np.mean(success):.2f} | {np.std(success):.2f} "
                 f"| {np.mean(reward):.3f} | {_fmt(task.paper.get(algo))} | {len(group)} "
-                f"| {group[0]['steps']:,} | {np.mean([c['train_time'] for c in group]) / 60:.1f} min |"
+                f"| {group[0]['steps']:,} | {np.mean([c['train_time'] for c in group]) / 60:.1f} min | {speed} |"
             )
     lines += ["", f"Episodes per evaluation: {cells[0]['eval']['episodes'] if cells else '–'}."]
     path = out / "table.md"

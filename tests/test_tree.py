@@ -56,9 +56,7 @@ def test_to_space_is_nested_oneof():
     tree = load_tree(Path(__file__).parent.parent / "action_trees/football_3level.yaml")
     box2 = gym.spaces.Box(np.array([0, -180], np.float32), np.array([100, 180], np.float32))
     box1 = gym.spaces.Box(-180.0, 180.0, (1,), np.float32)
-    expected = gym.spaces.OneOf(
-        [gym.spaces.OneOf([box2, box1]), gym.spaces.OneOf([box2, gym.spaces.Discrete(3)])]
-    )
+    expected = gym.spaces.OneOf([gym.spaces.OneOf([box2, box1]), gym.spaces.OneOf([box2, gym.spaces.Discrete(3)])])
     assert tree.to_space() == expected
     assert load_tree(MOVING).to_space().spaces[2].shape == (0,)
     assert tree.depth == 3

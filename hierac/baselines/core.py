@@ -25,6 +25,7 @@ from hierac.baselines.config import BaselineConfig
 from hierac.baselines.discretise import two_level_options
 from hierac.baselines.replay import Batch
 from hierac.heads import init_layer
+from hierac.hppo import clip_grad_norm
 from hierac.normalization import RunningMeanStd
 from hierac.policy import MLP
 from hierac.tree import ActionTree, load_tree
@@ -191,7 +192,7 @@ class Learner:
         self._params = {name: list(net.parameters()) for name, net in agent.networks.items()}
         self._target_params = {name: list(net.parameters()) for name, net in self.target.items()}
         self.optimizers = {
-            name: torch.optim.Adam(self._params[name], lr=lr, foreach=True)
+            name: torch.optim.Adam(self._params[name], lr=lr, fused=True)  # one kernel: measured faster here
             for name, lr in self.learning_rates().items()
         }
 
@@ -215,7 +216,7 @@ class Learner:
         for param, grad in zip(params, torch.autograd.grad(loss, params)):
             param.grad = grad
         if self.config.max_grad_norm is not None:
-            nn.utils.clip_grad_norm_(params, self.config.max_grad_norm, foreach=True)
+            clip_grad_norm(params, self.config.max_grad_norm)
         self.optimizers[name].step()
 
     @torch.no_grad()
