@@ -10,9 +10,7 @@ training success reached 99.0% greedy after 164k steps (36 s): the early-stop th
 
 from _common import train_and_evaluate
 
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.01}  # the rest: hierac.HPPOConfig defaults
+from hierac.table import TASKS
 
 if __name__ == "__main__":
-    train_and_evaluate(
-        "catching_point.yaml", "hierac_envs/CatchingPoint-v0", steps=1_000_000, config=CONFIG, doc=__doc__
-    )
+    train_and_evaluate(TASKS["catching_point"], __doc__)

@@ -9,9 +9,7 @@ task, and this script has not yet been run to the end: issue 4 tracks reaching t
 
 from _common import train_and_evaluate
 
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.01}  # the rest: hierac.HPPOConfig defaults
+from hierac.table import TASKS
 
 if __name__ == "__main__":
-    train_and_evaluate(
-        "half_field_football.yaml", "hierac_envs/HalfFieldFootball-v0", steps=3_000_000, config=CONFIG, doc=__doc__
-    )
+    train_and_evaluate(TASKS["half_field_football"], __doc__)

@@ -9,7 +9,7 @@ over 500 episodes after 947k env steps and 453 s; examples/quickstart.py gives t
 
 from _common import train_and_evaluate
 
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.01}  # the rest: hierac.HPPOConfig defaults
+from hierac.table import TASKS
 
 if __name__ == "__main__":
-    train_and_evaluate("moving.yaml", "hierac_envs/Moving-v0", steps=1_500_000, config=CONFIG, doc=__doc__)
+    train_and_evaluate(TASKS["moving"], __doc__)

@@ -10,8 +10,9 @@ Comparisons (H-PPO throughout, each variant over the same seeds and budget):
   tree (action_trees/football_3level.yaml), both 1M env steps;
 - ``masks``: Football3Level-v0 with its per-node mask (info["action_masks"]) against the same run with
   ``use_action_masks=False`` (the env then turns a ball action chosen without the ball into a no-op);
-- ``conditioning``: the paper's parallel heads against ``conditioning: parent`` (each child head also sees
-  the one-hot of its parent's choice), on Football3Level-v0 and on Moving-v0.
+- ``conditioning_football`` and ``conditioning_moving``: the paper's parallel heads against
+  ``conditioning: parent`` (each child head also sees the one-hot of its parent's choice), on Football3Level-v0
+  (1M steps) and on Moving-v0 (up to 1.5M steps, stopping at the paper's 90.45% training success).
 
 Each cell trains with ``hierac.train`` and evaluates the final policy greedily over 500 episodes; cells are
 JSON files under ``results/study/cells/`` (a rerun skips finished ones). ``results/tree_study.md`` gets one
@@ -28,6 +29,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import football_3level
 import numpy as np
 
 from hierac.plot import plot_groups
@@ -45,8 +47,7 @@ RUNS = {
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_000_000, FOOTBALL),
     "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000,
                                      {**FOOTBALL, "use_action_masks": False}),
-    "football_3level_conditioned": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000,
-                                        FOOTBALL, conditioning="parent"),
+    "football_3level_conditioned": football_3level.TASK,  # the example's settings: conditioning: parent
     "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, stop_at_success=0.9045),
     "moving_conditioned": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, conditioning="parent",
                                stop_at_success=0.9045),
@@ -58,10 +59,10 @@ COMPARISONS = {
                      "Football3Level-v0, three levels": "football_3level"}),
     "masks": (0.9, {"Football3Level-v0, with masks": "football_3level",
                     "Football3Level-v0, use_action_masks=False": "football_3level_no_masks"}),
-    "conditioning": (0.9, {"Football3Level-v0, parallel heads": "football_3level",
-                           "Football3Level-v0, conditioning: parent": "football_3level_conditioned",
-                           "Moving-v0, parallel heads": "moving",
-                           "Moving-v0, conditioning: parent": "moving_conditioned"}),
+    "conditioning_football": (0.9, {"Football3Level-v0, parallel heads": "football_3level",
+                                    "Football3Level-v0, conditioning: parent": "football_3level_conditioned"}),
+    "conditioning_moving": (0.9, {"Moving-v0, parallel heads": "moving",
+                                  "Moving-v0, conditioning: parent": "moving_conditioned"}),
 }  # fmt: skip
 
 
@@ -81,10 +82,12 @@ def _row(label: str, cells: list[dict], threshold: float) -> str:
 
 def write_report(out: Path, names: list[str], command: str, wall: float) -> Path:
     cells = load_cells(out / "study")
+    training = sum(c["train_time"] for c in cells) / 60
     lines = [
         "# Beyond the paper: levels, masks, conditioning", "",
-        f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation, 2-core machine; "
-        f"cells of earlier invocations are reused). Greedy success over {cells[0]['eval']['episodes']} episodes "
+        f"Produced by `{command}` on a 2-core machine ({wall / 60:.1f} min of wall time in the last invocation; "
+        f"cells of earlier invocations are reused; {training:.0f} min of training over all cells). Greedy "
+        f"success over {cells[0]['eval']['episodes']} episodes "
         "per seed, in %, mean ± SD "
         "over seeds (each seed in brackets); learning speed: the env steps and wall time until the training "
         "success rate over the last 100 episodes first reached the threshold (mean over the seeds that did).", "",

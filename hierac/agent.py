@@ -69,6 +69,7 @@ class BaseAgent:
         self.codec_name = codec
         self.layout = Layout(tree)
         self.history: list[dict[str, float]] = []  # per-update training metrics, filled by the trainer
+        self.rng = np.random.default_rng()  # stochastic actions; trainers and evaluate(seed=...) seed it
         codec_cls = CODECS[codec]
         self.codec = codec_cls(tree, codec_cls.space_for(tree))
 
@@ -102,6 +103,8 @@ class BaseAgent:
     ) -> dict[str, float | None]:
         """Run ``episodes`` whole episodes (greedy by default) and report their statistics.
 
+        ``seed`` seeds the envs' first reset and, for stochastic acting, the agent's ``rng``.
+
         Returns:
             ``episodes``, ``success_rate`` (None if the env never reports ``info["success"]``),
             ``mean_return``, ``std_return``, ``mean_length``.
@@ -109,6 +112,8 @@ class BaseAgent:
         if n_envs is None:  # an env instance without a spec cannot be copied: evaluate on it alone
             n_envs = 1 if isinstance(env, gym.Env) and env.spec is None else min(8, episodes)
         envs, owned = make_vector_env(env, n_envs)
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
         try:
             with torch_threads(1):
                 return self._evaluate(envs, episodes, deterministic, seed, on_step)
@@ -189,7 +194,6 @@ class Agent(BaseAgent):
         self.config = config
         self.policy = HybridActorCritic(tree, obs_size, config)
         self.obs_rms = RunningMeanStd((obs_size,))
-        self.rng = np.random.default_rng()  # stochastic actions; the trainer seeds it with the run's seed
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """Flatten to (B, obs_size) and apply the frozen observation statistics."""

@@ -166,7 +166,8 @@ def plot_groups(groups: dict[str, list[list[dict[str, float]]]], out_png: str | 
     ax_success.yaxis.set_major_formatter(PercentFormatter(1.0))
     ax_success.set_ylim(-0.03, 1.03)
     handles = ax_return.lines or ax_success.lines
-    fig.legend(handles=handles, loc="outside lower center", ncols=min(4, len(groups)), frameon=False)
+    columns = min(2 if max(map(len, groups)) > 30 else 4, len(groups))  # long labels: two per row
+    fig.legend(handles=handles, loc="outside lower center", ncols=columns, frameon=False)
     note = "mean over seeds; band: min to max" if any(len(r) > 1 for r in groups.values()) else ""
     fig.suptitle(" — ".join(part for part in (title, note) if part))
     return _save(fig, out_png)

@@ -56,11 +56,14 @@ class Task:
         return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
-# H-PPO settings per task (the rest: HPPOConfig defaults). Tuned on seed 0 (sweeps of lr and entropy, on the
-# code before the numpy actor, except Football): Moving reached 94.2% greedy after 753k steps, CatchingPoint
-# 99.0% after 164k (both stopped at the paper's rate); Football3Level 98.2% greedy after 1M steps (see
-# examples/tree_study.py). ChaseAttack is untuned: 10% training success at 200k steps with lr 1e-3 and
-# ent_coef 0.01.
+# H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 by sweeps of lr and entropy.
+# Moving: at this 1.5M budget seed 0 ended at 96% training success, 97.2% stochastic but 59.4% greedy success
+# over 500 episodes; of 200 more, sampling only the option (parameters at their means) won 98.5%, taking only the
+# option's argmax 72%; the learned policy mixes its options, and its argmax stalls (timeouts). CatchingPoint:
+# 99.0% greedy after 164k steps (older code, stopped at the paper's rate). Football3Level: 98.0% and 93.0%
+# greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py); HalfFieldFootball, two levels, was still
+# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack is untuned: 10% training success at 200k steps with
+# lr 1e-3 and ent_coef 0.01 (older code).
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 CATCHING_POINT_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
@@ -68,11 +71,11 @@ FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
 TASKS: dict[str, Task] = {
     "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCHING_POINT_HPPO,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_000_000, MOVING_HPPO,
+    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_000_000,
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
                                 FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
@@ -92,10 +95,12 @@ def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episo
                   algo=algo, verbose=0, stop_at_success=task.stop_at_success if hppo else None)  # fmt: skip
     train_time = time.perf_counter() - start
     stats = agent.evaluate(task.env, episodes=episodes, seed=10_000 + seed)
+    # the policy as it trained (H-PPO: sampled; baselines: epsilon-greedy with epsilon_end), for comparison
+    stochastic = agent.evaluate(task.env, episodes=episodes, seed=20_000 + seed, deterministic=False)
     keys = ("steps", "time", "episodes", "success_rate", "return_mean")
     curve = [{k: m.get(k, math.nan) for k in keys} for m in agent.history]
     cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "train_time": train_time,
-            "eval": stats, "curve": curve}  # fmt: skip
+            "eval": stats, "eval_stochastic": stochastic, "curve": curve}  # fmt: skip
     path = cell_path(Path(out), task_name, algo, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".json.tmp")
@@ -126,10 +131,14 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
     lines = [
         "# Results", "",
         f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation; cells of earlier "
-        "invocations are reused). Greedy evaluation of each seed's final policy; success rate and SD in %.", "",
-        "| Task | Algorithm | Success rate | SD | Mean episode reward | Paper success | Seeds | Env steps "
-        "| Train time / seed | Env steps to the paper's H-PPO rate (seeds) | Time to it |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "invocations are reused). Greedy evaluation of each seed's final policy (the mode of every head; "
+        "DQN-style baselines: the argmax), success rate and SD in %; 'Stochastic' is the same policy acting as "
+        "it trained (H-PPO sampling every head, the baselines epsilon-greedy). Learning speed: env steps and "
+        "wall time until the training success over the last 100 episodes first reached the paper's H-PPO "
+        "rate (mean over the seeds that did).", "",
+        "| Task | Algorithm | Success rate | SD | Mean episode reward | Paper success | Stochastic success "
+        "| Seeds | Env steps | Train time / seed | Env steps to the paper's H-PPO rate (seeds) | Time to it |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for task_name, task in TASKS.items():
         for algo in ALGOS:
@@ -138,6 +147,7 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
                 continue
             success = [100 * (c["eval"]["success_rate"] or 0.0) for c in group]
             reward = [c["eval"]["mean_return"] for c in group]
+            stochastic = [100 * (c["eval_stochastic"]["success_rate"] or 0.0) for c in group if "eval_stochastic" in c]
             reached = [r for r in (first_reach(c["curve"], task.paper["hppo"] / 100) for c in group) if r]
             speed = f"– (0/{len(group)}) | –"
             if reached:
@@ -145,7 +155,8 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
                 speed = f"{steps:,.0f} ({len(reached)}/{len(group)}) | {seconds:.0f} s"
             lines.append(
                 f"| {task_name} | {LABELS[algo]} | {np.mean(success):.2f} | {np.std(success):.2f} "
-                f"| {np.mean(reward):.3f} | {_fmt(task.paper.get(algo))} | {len(group)} "
+                f"| {np.mean(reward):.3f} | {_fmt(task.paper.get(algo))} "
+                f"| {_fmt(np.mean(stochastic) if stochastic else None)} | {len(group)} "
                 f"| {group[0]['steps']:,} | {np.mean([c['train_time'] for c in group]) / 60:.1f} min | {speed} |"
             )
     lines += ["", f"Episodes per evaluation: {cells[0]['eval']['episodes'] if cells else '–'}."]

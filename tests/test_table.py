@@ -12,7 +12,8 @@ def test_quick_pipeline_writes_cells_table_and_plots_and_resumes(tmp_path, capsy
     cells = sorted(p.name for p in (tmp_path / "cells" / "moving").iterdir())
     assert cells == ["dqn_seed0.json", "hppo_seed0.json"]
     cell = json.loads((tmp_path / "cells" / "moving" / "hppo_seed0.json").read_text())
-    assert cell["eval"]["episodes"] == 2 and cell["curve"][-1]["steps"] >= 512
+    assert cell["eval"]["episodes"] == 2 and cell["eval_stochastic"]["episodes"] == 2
+    assert cell["curve"][-1]["steps"] >= 512
     text = (tmp_path / "table.md").read_text()
     assert "| moving | H-PPO |" in text and "| moving | DQN |" in text and "90.45" in text
     assert (tmp_path / "moving.png").stat().st_size > 0

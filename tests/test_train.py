@@ -142,3 +142,6 @@ def test_evaluate_without_success_info_and_stochastic():
     agent = hierac.train(None, "CartPole-v1", total_steps=256, seed=0, config=dict(n_envs=2, n_steps=64), verbose=0)
     stats = agent.evaluate("CartPole-v1", episodes=7, seed=0, deterministic=False)
     assert stats["episodes"] == 7 and stats["success_rate"] is None and stats["mean_length"] > 0
+    # the seed also seeds the sampling: the same seed gives the same stochastic episodes, another seed not
+    assert agent.evaluate("CartPole-v1", episodes=7, seed=0, deterministic=False) == stats
+    assert agent.evaluate("CartPole-v1", episodes=7, seed=1, deterministic=False) != stats

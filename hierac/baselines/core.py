@@ -98,7 +98,6 @@ class BaselineAgent(BaseAgent):
             raise ValueError(f"{self.algo} needs continuous parameters; tree {tree.name!r} has none: use algo='dqn'")
         self.config = config
         self.obs_rms = RunningMeanStd((obs_size,))
-        self.rng = np.random.default_rng()  # for stochastic acting outside training
         self.networks = self.build_networks()
 
     @property
