@@ -1,13 +1,18 @@
-"""The main job: train H-PPO on the bundled Moving task for a few minutes, then report its greedy success.
+"""The main job: train H-PPO on the three-level Football task for a few minutes, then report its greedy success.
 
-    python examples/quickstart.py
+    python examples/quickstart.py [--steps N --seed S --out DIR]
 
-Trains for up to 1.5M env steps and stops early once 90% of the last 100 training episodes succeed. Measured
-here with seed 0 (2-core machine shared with other jobs): stopped at 873k steps after 243 s, and the greedy
-policy then won 76.0% of 200 episodes (the paper's H-PPO: 90.45%; train longer for more).
+Football3Level-v0: score past a goalie by moving (dash(power, direction) or turn(direction)) or playing the
+ball (kick(power, direction) or shoot at the left, centre or right of the goal); the env masks the ball
+branch while the ball is not kickable. The tree is action_trees/football_3level.yaml, with every child head
+conditioned on its parent's choice (``conditioning: parent``). Training runs 1M env steps (about 4-5 minutes
+on 2 cores); the greedy policy (the most likely option at every level, the mean of every Gaussian) then plays
+500 episodes. With 500k steps (``--steps 500000``, 205 s next to other jobs) seed 0 ended at 96% training
+success but 78.4% greedy: the greedy policy needs the longer run to sharpen.
 
-Moving (Fan et al. 2019; gym-hybrid's dynamics): ACCELERATE(power), TURN(direction) or BRAKE, to stop inside
-a target area. The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
+MEASURED
+
+The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
 
 import argparse
@@ -15,28 +20,31 @@ import shutil
 from pathlib import Path
 
 import hierac
-import hierac_envs  # noqa: F401  (registers hierac_envs/Moving-v0)
+import hierac_envs  # noqa: F401  (registers hierac_envs/Football3Level-v0)
 
 ROOT = Path(__file__).resolve().parent.parent
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.01}  # the rest: HPPOConfig defaults (8 envs, 128 steps, ...)
+ENV = "hierac_envs/Football3Level-v0"
+CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001}  # the rest: HPPOConfig defaults (8 envs, 128 steps, ...)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--steps", type=int, default=1_500_000, help="most env steps to train (default 1.5M)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of torch and the envs (default 0)")
+    parser.add_argument("--steps", type=int, default=1_000_000, help="env steps to train (default 1M)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of torch, numpy and the envs (default 0)")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "quickstart", help="run folder (replaced)")
     args = parser.parse_args()
 
+    tree = hierac.load_tree(ROOT / "action_trees" / "football_3level.yaml")
+    tree = hierac.load_tree({**tree.to_dict(), "conditioning": "parent"})
     shutil.rmtree(args.out, ignore_errors=True)
-    agent = hierac.train(ROOT / "action_trees" / "moving.yaml", "hierac_envs/Moving-v0", total_steps=args.steps,
-                         seed=args.seed, config=CONFIG, run_dir=args.out, stop_at_success=0.9)  # fmt: skip
+    agent = hierac.train(tree, ENV, total_steps=args.steps, seed=args.seed, config=CONFIG, run_dir=args.out)
     last = agent.history[-1]
-    print(f"trained {last['steps']:,} env steps in {last['time']:.0f} s ({last['sps']:,.0f} steps/s)")
-    stats = agent.evaluate("hierac_envs/Moving-v0", episodes=200, seed=12_345)
+    print(f"trained {last['steps']:,} env steps in {last['time']:.0f} s ({last['sps']:,.0f} steps/s); training "
+          f"success over the last 100 episodes {last['success_rate']:.0%}")  # fmt: skip
+    stats = agent.evaluate(ENV, episodes=500, seed=12_345)
     print(f"greedy success rate over {stats['episodes']} episodes: {stats['success_rate']:.1%} "
-          f"(mean return {stats['mean_return']:.3f}); paper's H-PPO: 90.45%")  # fmt: skip
-    print(f"run folder: {args.out}  (hierac eval {args.out} | hierac render {args.out} --out moving.gif)")
+          f"(mean return {stats['mean_return']:.2f})")  # fmt: skip
+    print(f"run folder: {args.out}  (hierac eval {args.out} | hierac render {args.out} --out football.gif)")
 
 
 if __name__ == "__main__":

@@ -1,11 +1,13 @@
 """Train H-PPO on CatchingPoint-v0 (Catching Point, Fan et al. 2019) and evaluate it greedily.
 
-    python examples/train_catching_point.py [--steps N --seed S --out DIR]
+    python examples/train_catching_point.py [--steps N --seed S --episodes E --out DIR]
 
-Catching Point: MOVE(direction) a constant 0.1 or CATCH within 0.08, at most 10 tries.
-Measured (seed 0, shared 2-core machine): stopped at 90% training success after 135k env steps and 30 s;
-greedy success 62.8% over 500 episodes. A tuning run with the same settings that trained on to 96.32%
-training success reached 99.0% greedy after 164k steps (36 s): the early-stop threshold matters here.
+Catching Point: MOVE(direction) a constant 0.1 or CATCH within 0.08, at most 10 tries. Settings and budget:
+hierac.table.TASKS["catching_point"] (lr 1e-3, entropy bonus 0.01 on every head, 1M env steps).
+
+Measured: this script trains exactly as hierac.table's H-PPO cells (results/table.md, which evaluate on
+other episode seeds): seeds 0 / 1 / 2 ended at 100.0 / 100.0 / 99.8% greedy success over 500 episodes (the
+paper's H-PPO: 96.32%), about 2.5 min of training each, two runs at a time.
 """
 
 from _common import train_and_evaluate
