@@ -7,11 +7,11 @@ ball {kick(power, direction), shoot {left, centre, right}}; the env masks the ba
 not kickable (info["action_masks"]), and hierac never samples a masked option. Seven heads, one critic;
 with ``conditioning: parent`` every child head also sees the one-hot of its parent's choice.
 
-Measured by examples/tree_study.py (1M env steps, greedy over 500 episodes, code of commit 8d771f9, two runs
-at a time on the 2-core machine): with these settings 99.0 / 97.6 / 96.8% on seeds 0 / 1 / 2 (6.0 min of
-training per seed); with the paper's parallel heads 98.0 / 93.0 / 95.6%. Training success first reached 90%
-after about 200k steps (75 s). Later code gives other per-seed values (float-level changes reorder the
-random streams); the comparison is in results/tree_study.md.
+Measured on code of commit 96bd461 (1M env steps, greedy over 500 episodes): seeds 0 / 1 / 2 won 92.4 / 98.4 / 97.8%
+(mean 96.2%; seed 0 from a fresh clone through examples/quickstart.py, which trains identically; 272 s of
+training alone, 400 s for seeds 1 and 2 run two at a time with other jobs). examples/tree_study.py measured
+the same settings on code of commit 8d771f9 at 99.0 / 97.6 / 96.8%, and the paper's parallel heads at
+98.0 / 93.0 / 95.6%: float-level changes since then reorder the random streams, so per-seed values move.
 """
 
 from _common import train_and_evaluate

@@ -10,7 +10,9 @@ on 2 cores); the greedy policy (the most likely option at every level, the mean 
 500 episodes. With 500k steps (``--steps 500000``, 205 s next to other jobs) seed 0 ended at 96% training
 success but 78.4% greedy: the greedy policy needs the longer run to sharpen.
 
-MEASURED
+Measured from a fresh clone with the README's first command (seed 0, 2-core machine, the test suite running
+beside it for the first half): 1M env steps in 272 s (3,682 steps/s), 96% training success over the last 100
+episodes, then 92.4% greedy success over 500 episodes (mean return 16.16).
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """

@@ -62,18 +62,19 @@ class Task:
 # option's argmax 72%; the learned policy mixes its options, and its argmax stalls (timeouts). CatchingPoint:
 # 99.0% greedy after 164k steps (older code, stopped at the paper's rate). Football3Level: 98.0% and 93.0%
 # greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py); HalfFieldFootball, two levels, was still
-# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack is untuned: 10% training success at 200k steps with
-# lr 1e-3 and ent_coef 0.01 (older code).
+# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack, seed 0, 1M steps: the defaults (lr 3e-4, no
+# entropy bonus) 2.6% greedy over 3 seeds; lr 1e-3 with ent_coef 0.01 95% training, 68% greedy, 93% stochastic;
+# with ent_coef 0.001 58% training.
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
-CATCHING_POINT_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
 
 TASKS: dict[str, Task] = {
-    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCHING_POINT_HPPO,
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCH_CHASE_HPPO,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
     "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
-    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000,
+    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CATCH_CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
                                 FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
@@ -128,13 +129,15 @@ def _fmt(value: float, spec: str = ".2f") -> str:
 
 def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: float) -> Path:
     """``table.md``: one row per (task, algorithm): mean success over seeds, its SD, mean episode reward."""
+    training = sum(c["train_time"] for c in cells) / 60
     lines = [
         "# Results", "",
         f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation; cells of earlier "
-        "invocations are reused). Greedy evaluation of each seed's final policy (the mode of every head; "
-        "DQN-style baselines: the argmax), success rate and SD in %; 'Stochastic' is the same policy acting as "
-        "it trained (H-PPO sampling every head, the baselines epsilon-greedy). Learning speed: env steps and "
-        "wall time until the training success over the last 100 episodes first reached the paper's H-PPO "
+        f"invocations are reused; {training:.0f} min of training over all cells). Greedy evaluation of each "
+        "seed's final policy (the mode of every head; DQN-style baselines: the argmax), success rate and SD "
+        "in %; 'Stochastic' is the same policy acting as it trained (H-PPO sampling every head, the baselines "
+        "epsilon-greedy). Learning speed: env steps and wall time until the training success over the last "
+        "100 episodes first reached the paper's H-PPO "
         "rate (mean over the seeds that did).", "",
         "| Task | Algorithm | Success rate | SD | Mean episode reward | Paper success | Stochastic success "
         "| Seeds | Env steps | Train time / seed | Env steps to the paper's H-PPO rate (seeds) | Time to it |",

@@ -11,9 +11,11 @@ TREES = Path(__file__).resolve().parent.parent / "action_trees"
 
 
 @pytest.mark.slow
-def test_hppo_learns_moving():
-    """examples/quickstart.py's run: measured 873k steps, then 76.0% greedy success over 200 episodes."""
-    agent = hierac.train(TREES / "moving.yaml", "hierac_envs/Moving-v0", total_steps=1_500_000, seed=0,
-                         config={"learning_rate": 1e-3, "ent_coef": 0.01}, stop_at_success=0.9, verbose=0)  # fmt: skip
+def test_hppo_learns_the_three_level_football_task():
+    """examples/quickstart.py's run (measured from a fresh clone: 96% training, 92.4% greedy over 500 episodes)."""
+    tree = hierac.load_tree(TREES / "football_3level.yaml")
+    tree = hierac.load_tree({**tree.to_dict(), "conditioning": "parent"})
+    agent = hierac.train(tree, "hierac_envs/Football3Level-v0", total_steps=1_000_000, seed=0, verbose=0,
+                         config={"learning_rate": 1e-3, "ent_coef": 0.001})  # fmt: skip
     assert agent.history[-1]["success_rate"] >= 0.9
-    assert agent.evaluate("hierac_envs/Moving-v0", episodes=200, seed=12_345)["success_rate"] >= 0.7
+    assert agent.evaluate("hierac_envs/Football3Level-v0", episodes=200, seed=12_345)["success_rate"] >= 0.85
