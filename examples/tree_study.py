@@ -26,14 +26,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import football_3level
 import numpy as np
 
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, MOVING_HPPO, Task, cell_path, first_reach, load_cells, run_cell
+from hierac.table import FOOTBALL_HPPO, MOVING_HPPO, Task, cell_path, cell_pool, first_reach, load_cells, run_cell
 
 ROOT = Path(__file__).resolve().parent.parent
 # Football: hierac.table's settings, lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0,
@@ -126,7 +125,7 @@ def main() -> int:
             if not cell_path(args.out / "study", run, "hppo", seed).exists()]  # fmt: skip
     print(f"{len(runs) * args.seeds} cells, {len(todo)} to run", flush=True)
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    with cell_pool(args.jobs) as pool:
         futures = [pool.submit(run_cell, run, RUNS[run], "hppo", seed, args.steps or RUNS[run].steps, args.episodes,
                                str(args.out / "study")) for run, seed in todo]  # fmt: skip
         for future in futures:

@@ -122,7 +122,7 @@ def hppo_loss(
 def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
     """Scale the gradients so that their global L2 norm is at most ``max_norm``; returns the norm before.
     ``torch.nn.utils.clip_grad_norm_`` computes the same; this one-norm-over-a-concatenation version takes
-    half its time on these small networks (measured: 112 vs 233 us for the CartPole policy)."""
+    half its time on these small networks (``python benchmarks/micro.py``: 116 against 224 us, CartPole policy)."""
     grads = [p.grad for p in params if p.grad is not None]
     norm = torch.linalg.vector_norm(torch.cat([g.reshape(-1) for g in grads]))
     scale = (max_norm / (norm + 1e-6)).clamp(max=1.0)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -57,14 +58,13 @@ class Task:
 
 
 # H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 by sweeps of lr and entropy.
-# Moving: at this 1.5M budget seed 0 ended at 96% training success, 97.2% stochastic but 59.4% greedy success
-# over 500 episodes; of 200 more, sampling only the option (parameters at their means) won 98.5%, taking only the
-# option's argmax 72%; the learned policy mixes its options, and its argmax stalls (timeouts). CatchingPoint:
-# 99.0% greedy after 164k steps (older code, stopped at the paper's rate). Football3Level: 98.0% and 93.0%
-# greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py); HalfFieldFootball, two levels, was still
-# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack, seed 0, 1M steps: the defaults (lr 3e-4, no
-# entropy bonus) 2.6% greedy over 3 seeds; lr 1e-3 with ent_coef 0.01 95% training, 68% greedy, 93% stochastic;
-# with ent_coef 0.001 58% training.
+# Moving: at this 1.5M budget seed 0 ends at 96% training success, 96.6% stochastic but 54.0% greedy success
+# (results/cells/moving): where the learned policy mixes its options, their argmax stalls (timeouts).
+# Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
+# Football settings (ent_coef 0.01 had ended at 89.8% greedy); HalfFieldFootball, two levels, was still
+# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus)
+# won 2.6% greedy over 3 seeds; lr 1e-3 with ent_coef 0.01 gives results/cells/chase_attack; with ent_coef 0.001
+# seed 0 reached 58% training success (hierac train with a --config of those two fields).
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
@@ -82,6 +82,12 @@ TASKS: dict[str, Task] = {
 
 EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"
 QUICK = {"steps": 4096, "seeds": 1, "episodes": 20}
+
+
+def cell_pool(jobs: int) -> ProcessPoolExecutor:
+    """Worker processes for cells, started with "spawn": a forked child of a process that has already run
+    torch can hang (seen here: a test session's worker never started its cell)."""
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
 
 
 def cell_path(out: Path, task: str, algo: str, seed: int) -> Path:
@@ -204,7 +210,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     pending = [c for c in todo if not cell_path(args.out, *c[:3]).exists()]
     print(f"{len(todo)} cells, {len(todo) - len(pending)} already done, {len(pending)} to run", flush=True)
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+    with cell_pool(args.jobs) as pool:
         futures = [pool.submit(run_cell, t, TASKS[t], a, s, n, episodes, str(args.out)) for t, a, s, n in pending]
         for i, future in enumerate(futures, 1):
             cell = future.result()

@@ -84,7 +84,7 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
     observations, rewards, flags and infos (``final_obs``, ``final_info`` and every ``_key`` mask, built by
     the same ``_add_info``), without the per-env checks of the other autoreset modes, the merging of empty
     infos and the deep copy of the observation array. For ``Box`` observation spaces (all hierac needs).
-    Measured: 8 CartPole-v1 envs step in ~25% less time than with ``SyncVectorEnv``.
+    ``python benchmarks/micro.py``: 208 against 247 us per step of 8 CartPole-v1 envs.
     """
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]]):
