@@ -59,7 +59,7 @@ class Task:
 
 # H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 by sweeps of lr and entropy.
 # Moving: at this 1.5M budget seed 0 ends at 96% training success, 96.6% stochastic but 54.0% greedy success
-# (results/cells/moving): where the learned policy mixes its options, their argmax stalls (timeouts).
+# (results/cells/moving); a one-off look pointed at the option argmax stalling where the policy mixes options.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy); HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus)
