@@ -193,6 +193,8 @@ class Agent(BaseAgent):
         super().__init__(tree, obs_size, codec)
         self.config = config
         self.policy = HybridActorCritic(tree, obs_size, config)
+        # made once: it works on views of the weights, which optimiser steps and load_state_dict update in place
+        self.actor = self.policy.actor()
         self.obs_rms = RunningMeanStd((obs_size,))
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
@@ -203,7 +205,7 @@ class Agent(BaseAgent):
         return self.obs_rms.normalize(obs, self.config.obs_clip)
 
     def act_batch(self, obs, masks, deterministic=True):
-        return self.policy.actor()(self.normalize(obs), masks, deterministic, self.rng)
+        return self.actor(self.normalize(obs), masks, deterministic, self.rng)
 
     def state_dict(self) -> dict[str, Any]:
         return {

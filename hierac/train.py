@@ -157,7 +157,7 @@ class Trainer:
         within a rollout), so the first minibatch's ratios are exactly 1.
         """
         buf, cfg = self.buffer, self.config
-        actor = self.policy.actor()
+        actor = self.agent.actor
         bootstrap_obs, bootstrap_at = [], []  # final observations of truncated episodes, and where they go
         for t in range(cfg.n_steps):
             obs = self._observe(self.obs, self.steps)
