@@ -68,6 +68,11 @@ class Task:
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
+# Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per 32 env steps, i.e. one
+# per vector step. With the paper's (256, 256, 128, 64) networks a gradient step costs about 7 ms here (P-DQN),
+# so one per env step would make a 1M-step cell take hours; this way a cell takes minutes and each transition
+# is still replayed about once on average.
+BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
 TASKS: dict[str, Task] = {
     "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCH_CHASE_HPPO,
@@ -97,16 +102,17 @@ def cell_path(out: Path, task: str, algo: str, seed: int) -> Path:
 def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int, out: str) -> dict[str, Any]:
     """Train and evaluate one cell and write its JSON atomically to ``cell_path``; returns the cell."""
     hppo = algo == "hppo"
+    config = task.hppo if hppo else BASELINE_TABLE
     start = time.perf_counter()
-    agent = train(task.load_tree(), task.env, total_steps=steps, seed=seed, config=task.hppo if hppo else None,
-                  algo=algo, verbose=0, stop_at_success=task.stop_at_success if hppo else None)  # fmt: skip
+    agent = train(task.load_tree(), task.env, total_steps=steps, seed=seed, config=config, algo=algo, verbose=0,
+                  stop_at_success=task.stop_at_success if hppo else None)  # fmt: skip
     train_time = time.perf_counter() - start
     stats = agent.evaluate(task.env, episodes=episodes, seed=10_000 + seed)
     # the policy as it trained (H-PPO: sampled; baselines: epsilon-greedy with epsilon_end), for comparison
     stochastic = agent.evaluate(task.env, episodes=episodes, seed=20_000 + seed, deterministic=False)
     keys = ("steps", "time", "episodes", "success_rate", "return_mean")
     curve = [{k: m.get(k, math.nan) for k in keys} for m in agent.history]
-    cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "train_time": train_time,
+    cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "config": config, "train_time": train_time,
             "eval": stats, "eval_stochastic": stochastic, "curve": curve}  # fmt: skip
     path = cell_path(Path(out), task_name, algo, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -138,8 +144,9 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
     training = sum(c["train_time"] for c in cells) / 60
     lines = [
         "# Results", "",
-        f"Produced by `{command}` ({wall / 60:.1f} min of wall time in the last invocation; cells of earlier "
-        f"invocations are reused; {training:.0f} min of training over all cells). Greedy evaluation of each "
+        f"Last command: `{command}` ({wall / 60:.1f} min of wall time). The table shows every finished cell "
+        f"in cells/, also those of earlier invocations ({training:.0f} min of training over all cells). "
+        f"Baselines train with {BASELINE_TABLE} (hierac.table.BASELINE_TABLE). Greedy evaluation of each "
         "seed's final policy (the mode of every head; DQN-style baselines: the argmax), success rate and SD "
         "in %; 'Stochastic' is the same policy acting as it trained (H-PPO sampling every head, the baselines "
         "epsilon-greedy). Learning speed: env steps and wall time until the training success over the last "
@@ -223,7 +230,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"{cell['train_time']:.0f} s; elapsed {elapsed / 60:.1f} min, eta {eta / 60:.1f} min",
                 flush=True,
             )
-    cells = [c for c in load_cells(args.out) if c["task"] in args.tasks and c["algo"] in args.algos]
+    cells = load_cells(args.out)  # the table shows every finished cell, also those of other invocations
     command = "python -m hierac.table " + " ".join(argv if argv is not None else sys.argv[1:])
     table = write_table(cells, args.out, command.strip(), time.perf_counter() - start)
     plots = write_plots(cells, args.out)
