@@ -37,6 +37,9 @@ class HPPOConfig(BaseModel):
     ent_coef: float | dict[str, float] = Field(
         0.0, description="Entropy bonus weight: one number for every node, or {node_name: weight} (others 0)."
     )
+    anneal_ent: bool = Field(
+        False, description="Anneal the entropy bonus linearly to 0 over training, so the policy can sharpen."
+    )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
     )

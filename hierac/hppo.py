@@ -132,13 +132,18 @@ def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
 
 
 def update(
-    policy: HybridActorCritic, optimizer: torch.optim.Optimizer, batch: Batch, config: HPPOConfig
+    policy: HybridActorCritic,
+    optimizer: torch.optim.Optimizer,
+    batch: Batch,
+    config: HPPOConfig,
+    ent_scale: float = 1.0,
 ) -> dict[str, float]:
-    """Epochs of minibatch updates over one rollout. Returns diagnostics averaged over minibatches, per node
+    """Epochs of minibatch updates over one rollout, with the entropy weights scaled by ``ent_scale`` (the
+    annealing fraction). Returns diagnostics averaged over minibatches, per node
     under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, plus the first minibatch's
     ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.nodes]
-    ent_coefs = torch.tensor([config.entropy_coef(name) for name in names])
+    ent_coefs = ent_scale * torch.tensor([config.entropy_coef(name) for name in names])
     params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}
     n_updates = 0

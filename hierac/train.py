@@ -247,15 +247,18 @@ class Trainer:
         try:
             with torch_threads(cfg.torch_threads):
                 while self.update_index < n_updates:
-                    frac = 1.0 - self.update_index / n_updates if cfg.anneal_lr else 1.0
+                    remaining = 1.0 - self.update_index / n_updates
+                    frac = remaining if cfg.anneal_lr else 1.0
                     for group in self.optimizer.param_groups:
                         group["lr"] = frac * cfg.learning_rate
-                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg)
+                    ent_scale = remaining if cfg.anneal_ent else 1.0
+                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, ent_scale)
                     self.update_index += 1
                     self.elapsed = time.perf_counter() - start
                     metrics = {
                         "update": self.update_index, "steps": self.steps, "time": self.elapsed,
                         "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
+                        "ent_scale": ent_scale,
                         **self.episode_stats(), **diagnostics,
                     }  # fmt: skip
                     self.agent.history.append(metrics)

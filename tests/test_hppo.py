@@ -76,6 +76,30 @@ def test_ratio_is_exactly_one_on_the_first_minibatch(ratio):
     trainer.close()
 
 
+def test_annealed_entropy_bonus_reaches_the_update():
+    def updated(ent_coef, ent_scale):
+        trainer = _trainer(ent_coef=ent_coef)
+        batch = trainer.collect()
+        torch.manual_seed(1)  # the same minibatch shuffles
+        hppo.update(trainer.policy, trainer.optimizer, batch, trainer.config, ent_scale)
+        trainer.close()
+        return torch.cat([p.detach().reshape(-1) for p in trainer.policy.parameters()])
+
+    plain = updated(0.0, 1.0)
+    torch.testing.assert_close(updated(0.5, 0.0), plain, rtol=0, atol=0)  # scaled to 0: no bonus at all
+    assert not torch.allclose(updated(0.5, 1.0), plain)
+    assert not torch.allclose(updated(0.5, 0.5), updated(0.5, 1.0))
+
+
+@pytest.mark.parametrize("anneal", [False, True])
+def test_entropy_scale_follows_the_schedule(anneal):
+    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal)
+    agent = trainer.run(4 * 256, verbose=0)
+    trainer.close()
+    expected = [1.0, 0.75, 0.5, 0.25] if anneal else [1.0] * 4
+    assert [row["ent_scale"] for row in agent.history] == expected
+
+
 def _loss_and_grads(policy, batch, config):
     policy.zero_grad()
     ent = torch.full((len(policy.tree.nodes),), 0.01)
