@@ -4,5 +4,5 @@ root:
   kind: discrete
   name: action
   options:
-    rush: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}}
-    attack: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}}
+    rush: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}, periodic: [direction]}
+    attack: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}, periodic: [direction]}

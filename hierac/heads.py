@@ -21,6 +21,7 @@ from hierac.tree import NodeInfo
 
 MASKED_LOGIT = -1e8  # logit of a masked option: probability exactly 0 in float32, so no entropy either
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
+_LOG_2PI_OVER_PI = math.log(2.0)  # von Mises normaliser 2*pi, less the log-Jacobian of theta = pi * a
 
 # (x (B, in_dim) float32, mask (B, k) bool or None, deterministic, rng) -> the chosen actions, batch first
 Sampler = Callable[[np.ndarray, "np.ndarray | None", bool, np.random.Generator], np.ndarray]
@@ -102,29 +103,63 @@ class CategoricalHead(Head):
 
 @register_head("continuous")
 class GaussianHead(Head):
-    """Diagonal Gaussian in the normalised [-1, 1] space, with a state-independent learned log-std."""
+    """Diagonal Gaussian in the normalised [-1, 1] space, with a state-independent learned log-std.
+
+    A parameter the tree marks ``periodic`` (an angle whose ``[low, high]`` is one full turn) follows a von
+    Mises distribution instead, over theta = pi * a for its normalised value a. The network outputs its
+    natural parameters v = kappa * (cos mu, sin mu), so the mean direction mu has no seam at +-pi (a Gaussian
+    mean must jump from 1 to -1 somewhere as the best angle turns round, and its greedy action is wrong near
+    the jump); the concentration kappa = |v| depends on the state and starts near 0 (uniform).
+    """
 
     def __init__(self, info: NodeInfo, in_dim: int, init_log_std: float = 0.0):
         super().__init__()
-        self.mean = init_layer(nn.Linear(in_dim, info.size), 0.01)
-        self.log_std = nn.Parameter(torch.full((info.size,), float(init_log_std)))
+        names = list(info.node.params)
+        periodic = [i for i, name in enumerate(names) if name in info.node.periodic]
+        linear = [i for i, name in enumerate(names) if name not in info.node.periodic]
+        self.size, self.linear, self.periodic = info.size, linear, periodic
+        if linear:
+            self.mean = init_layer(nn.Linear(in_dim, len(linear)), 0.01)
+            self.log_std = nn.Parameter(torch.full((len(linear),), float(init_log_std)))
+        if periodic:
+            self.direction = init_layer(nn.Linear(in_dim, 2 * len(periodic)), 0.01)
 
     def forward(self, x, mask, action, entropy=True):
-        mean = self.mean(x)  # (B, m)
-        z = (action - mean) / self.log_std.exp()
-        log_prob = (-0.5 * z.pow(2) - self.log_std - _LOG_SQRT_2PI).sum(dim=-1)
-        if not entropy:
-            return log_prob, None
-        return log_prob, (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
+        log_prob, ent = torch.zeros(x.shape[0]), torch.zeros(x.shape[0])
+        if self.linear:
+            mean = self.mean(x)  # (B, m)
+            z = (action[:, self.linear] - mean) / self.log_std.exp()
+            log_prob = (-0.5 * z.pow(2) - self.log_std - _LOG_SQRT_2PI).sum(dim=-1)
+            if entropy:
+                ent = (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
+        if self.periodic:
+            v = self.direction(x).view(x.shape[0], len(self.periodic), 2)
+            kappa = (v.pow(2).sum(-1) + 1e-12).sqrt()
+            log_norm = torch.log(torch.special.i0e(kappa)) + kappa + _LOG_2PI_OVER_PI  # density over a = theta/pi
+            theta = math.pi * action[:, self.periodic]
+            log_prob = log_prob + (v[..., 0] * theta.cos() + v[..., 1] * theta.sin() - log_norm).sum(-1)
+            if entropy:
+                ent = ent + (log_norm - kappa * torch.special.i1e(kappa) / torch.special.i0e(kappa)).sum(-1)
+        return log_prob, ent if entropy else None
 
     def sampler(self) -> Sampler:
-        weight, bias = numpy_view(self.mean)
-        log_std = self.log_std.detach().numpy()
+        linear, periodic = self.linear, self.periodic
+        if linear:
+            weight, bias = numpy_view(self.mean)
+            std = np.exp(self.log_std.detach().numpy())
+        if periodic:
+            d_weight, d_bias = numpy_view(self.direction)
 
         def sample(x, mask, deterministic, rng):
-            mean = x @ weight + bias
-            if deterministic:
-                return mean
-            return mean + np.exp(log_std) * rng.standard_normal(mean.shape, dtype=np.float32)
+            out = np.empty((x.shape[0], self.size), dtype=np.float32)
+            if linear:
+                mean = x @ weight + bias
+                out[:, linear] = mean if deterministic else mean + std * rng.standard_normal(mean.shape, np.float32)
+            if periodic:
+                v = (x @ d_weight + d_bias).reshape(x.shape[0], len(periodic), 2)
+                mu = np.arctan2(v[..., 1], v[..., 0])
+                theta = mu if deterministic else rng.vonmises(mu, np.hypot(v[..., 0], v[..., 1]))
+                out[:, periodic] = theta / np.pi
+            return out
 
         return sample

@@ -88,6 +88,18 @@ class ContinuousNode(_NodeBase):
 
     kind: Literal["continuous"]
     params: dict[str, Bounds] = Field(min_length=1, description="Ordered: the env's Box order.")
+    periodic: tuple[str, ...] = Field(
+        (),
+        description="Parameters whose [low, high] is one full turn (angles): H-PPO draws them from a von Mises "
+        "distribution, so the policy has no seam where low meets high.",
+    )
+
+    @model_validator(mode="after")
+    def _periodic_names_are_params(self) -> ContinuousNode:
+        unknown = [name for name in self.periodic if name not in self.params]
+        if unknown:
+            raise ValueError(f"periodic names {unknown} are not parameters of this node (it has {list(self.params)})")
+        return self
 
     @property
     def low(self) -> np.ndarray:

@@ -1,0 +1,63 @@
+"""Continuous heads with periodic parameters: the von Mises part is a normalised density, the numpy sampler
+draws from it, and its log-prob and entropy agree with torch.distributions."""
+
+import math
+
+import numpy as np
+import torch
+
+from hierac.heads import GaussianHead
+from hierac.tree import load_tree
+
+
+def _head(params, periodic, v):
+    """A head of one continuous node whose von Mises natural parameters are ``v`` in every state."""
+    tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
+        "a": {"kind": "continuous", "params": params, "periodic": periodic}}}})  # fmt: skip
+    head = GaussianHead(tree.nodes[1], 4, init_log_std=-1.0)
+    if not periodic:
+        return head
+    with torch.no_grad():
+        head.direction.weight.zero_()
+        head.direction.bias.copy_(torch.tensor(v, dtype=torch.float32))
+    return head
+
+
+def test_the_von_mises_density_is_normalised_and_its_entropy_and_mode_are_right():
+    mu = 3.0  # close to the seam at +-pi
+    head = _head({"direction": [-180, 180]}, ["direction"], [2.0 * math.cos(mu), 2.0 * math.sin(mu)])
+    grid = torch.linspace(-1, 1, 20_001).unsqueeze(-1)  # normalised values a = theta / pi
+    with torch.no_grad():
+        log_prob, entropy = head(torch.zeros(len(grid), 4), None, grid)
+    density = log_prob.exp()
+    da = 2 / (len(grid) - 1)
+    assert abs(float(density.sum() * da) - 1.0) < 1e-3
+    assert abs(float(-(density * log_prob).sum() * da) - float(entropy[0])) < 1e-3
+    reference = torch.distributions.VonMises(torch.tensor(mu), torch.tensor(2.0))
+    torch.testing.assert_close(log_prob, reference.log_prob(math.pi * grid[:, 0]) + math.log(math.pi))
+    greedy = head.sampler()(np.zeros((1, 4), np.float32), None, True, np.random.default_rng(0))
+    assert abs(greedy[0, 0] - mu / math.pi) < 1e-6
+
+
+def test_the_numpy_sampler_draws_the_density_torch_evaluates_on_a_mixed_node():
+    mu = -2.9
+    head = _head({"power": [0, 100], "direction": [-180, 180]}, ["direction"], [1.5 * math.cos(mu), 1.5 * math.sin(mu)])
+    with torch.no_grad():
+        head.mean.bias.fill_(0.3)
+    samples = head.sampler()(np.zeros((50_000, 4), np.float32), None, False, np.random.default_rng(0))
+    power, direction = samples[:, 0], samples[:, 1]
+    assert samples.dtype == np.float32 and direction.min() >= -1 and direction.max() <= 1
+    assert abs(power.mean() - 0.3) < 0.01 and abs(power.std() - math.exp(-1.0)) < 0.01
+    edges = np.linspace(-1, 1, 21)
+    observed = np.histogram(direction, edges)[0] / len(direction)
+    grid = torch.tensor(np.linspace(-1, 1, 20_001), dtype=torch.float32)
+    action = torch.stack([torch.full_like(grid, 0.3), grid], -1)
+    density = np.exp(head(torch.zeros(len(grid), 4), None, action)[0].detach().numpy() + 0.5 * math.log(2 * math.pi)
+                     + (-1.0))  # fmt: skip  # divide out the Gaussian's density at its mean
+    expected = [density[(grid >= lo) & (grid < hi)].mean() * (hi - lo) for lo, hi in zip(edges[:-1], edges[1:])]
+    np.testing.assert_allclose(observed, expected, atol=0.005)
+
+
+def test_a_node_without_periodic_parameters_keeps_its_plain_gaussian():
+    head = _head({"power": [0, 1]}, [], None)
+    assert not hasattr(head, "direction") and head.mean.out_features == 1
