@@ -82,6 +82,11 @@ def test_to_space_is_nested_oneof():
             "low < high",
         ),
         (
+            "root: {kind: discrete, options: {kick: {kind: continuous, params: {p: [0, 1]}, periodic: [q]}}}",
+            "root.options.kick",
+            "periodic names ['q'] are not parameters of this node",
+        ),
+        (
             "root: {kind: discrete, options: {continuous: {kind: continuous, params: {p: [0, 1]}, colour: red}}}",
             "root.options.continuous.colour",
             "unknown key",
