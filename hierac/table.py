@@ -62,10 +62,17 @@ class Task:
 # (results/cells/moving); a one-off look pointed at the option argmax stalling where the policy mixes options.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy); HalfFieldFootball, two levels, was still
-# learning at 1M (75.4% and 35.2%), hence 3M. ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus)
-# won 2.6% greedy over 3 seeds; lr 1e-3 with ent_coef 0.01 gives results/cells/chase_attack; with ent_coef 0.001
-# seed 0 reached 58% training success (hierac train with a --config of those two fields).
-MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
+# learning at 1M (75.4% and 35.2%); at 3M seed 2 never scored (0.0%). With the directions periodic (von Mises
+# heads), seed 2 won 98.0% greedy after 1.5M steps, hence this budget.
+# ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian
+# directions (93.0% sampled: the greedy mean points the wrong way near the seam at +-pi); with the directions
+# periodic (von Mises heads, action_trees/chase_attack.yaml) the same settings give results/cells/chase_attack.
+# Moving, seed 2, 1.5M steps: these entropy weights alone with (64, 64) networks never took off (1.0% greedy),
+# nor with 16 envs, reward scaling, or an entropy bonus on the option head (0.01: 10.3%; 0.03 annealed: 1.0%);
+# (128, 128) networks with the bonus annealed won 88.7% greedy. Seed 0, (64, 64): 54.0% greedy without
+# annealing, 87.7% with it.
+MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, "anneal_ent": True,
+               "hidden_sizes": (128, 128)}  # fmt: skip
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per 32 env steps, i.e. one
@@ -81,7 +88,7 @@ TASKS: dict[str, Task] = {
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CATCH_CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_500_000,
                                 FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
