@@ -110,3 +110,28 @@ root:
     wait: null
     pick: {kind: discrete, options: {x: null, y: null, z: null}}
 """
+
+
+class AimAtBearing(gym.Env):
+    """Observation (cos b, sin b) of a bearing b uniform on the circle; the action is one angle in [-pi, pi],
+    reward cos(angle - b), success within 0.2 rad. One step per episode. The best angle turns once round as b
+    does, so a policy whose mean cannot wrap must jump somewhere."""
+
+    observation_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+    action_space = spaces.Box(-np.pi, np.pi, (1,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._bearing = float(self.np_random.uniform(-np.pi, np.pi))
+        return np.array([np.cos(self._bearing), np.sin(self._bearing)], np.float32), {"success": False}
+
+    def step(self, action):
+        error = float(action[0]) - self._bearing
+        obs = np.array([np.cos(self._bearing), np.sin(self._bearing)], np.float32)
+        return obs, float(np.cos(error)), True, False, {"success": bool(np.cos(error) > np.cos(0.2))}
+
+
+def aim_tree(periodic: bool) -> dict:
+    """The tree of :class:`AimAtBearing`: one continuous root, its angle periodic or not."""
+    root = {"kind": "continuous", "params": {"angle": [-np.pi, np.pi]}}
+    return {"name": "aim", "root": {**root, "periodic": ["angle"]} if periodic else root}

@@ -3,9 +3,11 @@ draws from it, and its log-prob and entropy agree with torch.distributions."""
 
 import math
 
+import contextual
 import numpy as np
 import torch
 
+import hierac
 from hierac.heads import GaussianHead
 from hierac.tree import load_tree
 
@@ -61,3 +63,16 @@ def test_the_numpy_sampler_draws_the_density_torch_evaluates_on_a_mixed_node():
 def test_a_node_without_periodic_parameters_keeps_its_plain_gaussian():
     head = _head({"power": [0, 1]}, [], None)
     assert not hasattr(head, "direction") and head.mean.out_features == 1
+
+
+def test_a_periodic_angle_is_learned_where_a_gaussian_one_meets_its_seam():
+    """Aim at a bearing anywhere on the circle: the von Mises head learns it everywhere; the Gaussian mean,
+    which cannot wrap, is wrong on a band of bearings and greedy success stays low."""
+
+    def greedy_success(periodic):
+        agent = hierac.train(contextual.aim_tree(periodic), contextual.AimAtBearing, total_steps=8192, seed=0,
+                             config={"learning_rate": 1e-3}, verbose=0)  # fmt: skip
+        return agent.evaluate(contextual.AimAtBearing, episodes=500, seed=1)["success_rate"]
+
+    assert greedy_success(periodic=True) >= 0.95
+    assert greedy_success(periodic=False) < 0.5
