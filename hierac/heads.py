@@ -146,7 +146,7 @@ class GaussianHead(Head):
         linear, periodic = self.linear, self.periodic
         if linear:
             weight, bias = numpy_view(self.mean)
-            std = np.exp(self.log_std.detach().numpy())
+            log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
         if periodic:
             d_weight, d_bias = numpy_view(self.direction)
 
@@ -154,7 +154,8 @@ class GaussianHead(Head):
             out = np.empty((x.shape[0], self.size), dtype=np.float32)
             if linear:
                 mean = x @ weight + bias
-                out[:, linear] = mean if deterministic else mean + std * rng.standard_normal(mean.shape, np.float32)
+                noise = 0.0 if deterministic else np.exp(log_std) * rng.standard_normal(mean.shape, np.float32)
+                out[:, linear] = mean + noise
             if periodic:
                 v = (x @ d_weight + d_bias).reshape(x.shape[0], len(periodic), 2)
                 mu = np.arctan2(v[..., 1], v[..., 0])

@@ -60,6 +60,20 @@ def test_the_numpy_sampler_draws_the_density_torch_evaluates_on_a_mixed_node():
     np.testing.assert_allclose(observed, expected, atol=0.005)
 
 
+def test_a_sampler_follows_in_place_updates_of_the_weights():
+    """The trainer builds its numpy actor once; optimiser steps must still reach every part of it."""
+    head = _head({"power": [0, 1], "direction": [-180, 180]}, ["direction"], [0.0, 0.0])
+    sample = head.sampler()
+    x = np.zeros((20_000, 4), np.float32)
+    with torch.no_grad():
+        head.log_std.fill_(-3.0)
+        head.mean.bias.fill_(0.5)
+        head.direction.bias.copy_(torch.tensor([0.0, 50.0]))  # mean direction +pi/2, concentrated
+    out = sample(x, None, False, np.random.default_rng(0))
+    assert abs(out[:, 0].mean() - 0.5) < 0.01 and abs(out[:, 0].std() - math.exp(-3.0)) < 0.005
+    assert abs(out[:, 1].mean() - 0.5) < 0.01 and out[:, 1].std() < 0.05
+
+
 def test_a_node_without_periodic_parameters_keeps_its_plain_gaussian():
     head = _head({"power": [0, 1]}, [], None)
     assert not hasattr(head, "direction") and head.mean.out_features == 1
