@@ -62,11 +62,13 @@ class Task:
 # 54.0% greedy success; a one-off look pointed at the option argmax stalling where the policy mixes options.
 # Annealing the entropy bonus raised seed 0 to 87.7% greedy. Seed 2 never took off with (64, 64) networks
 # (1.0% greedy), nor with 16 envs, reward scaling, or an entropy bonus on the option head (0.01: 10.3%; 0.03
-# annealed: 1.0%); (128, 128) networks with the bonus annealed won 88.7% greedy.
+# annealed: 1.0%); (128, 128) networks with the bonus annealed won 88.7% greedy, but in a run whose sampler
+# kept the Gaussian std at its initial 1 (a bug, fixed in the commit after the probe).
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, Gaussian
 # directions: still learning at 1M (75.4% and 35.2%); at 3M seed 2 never scored (0.0%). With the directions
-# periodic (von Mises heads), seed 2 won 98.0% greedy after 1.5M steps, hence this budget.
+# periodic (von Mises heads), seed 2 won 98.0% greedy after 1.5M steps (the powers' std kept at 1 by the same
+# bug), hence this budget.
 # ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
 # ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
 # points the wrong way near the seam at +-pi); with the directions periodic, seed 0 won 100%.
