@@ -63,12 +63,14 @@ class Task:
 # Annealing the entropy bonus raised seed 0 to 87.7% greedy. Seed 2 never took off with (64, 64) networks
 # (1.0% greedy), nor with 16 envs, reward scaling, or an entropy bonus on the option head (0.01: 10.3%; 0.03
 # annealed: 1.0%); (128, 128) networks with the bonus annealed won 88.7% greedy, but in a run whose sampler
-# kept the Gaussian std at its initial 1 (a bug, fixed in the commit after the probe).
+# kept the Gaussian std at its initial 1 (a bug, fixed in the commit after the probe). With the fix, 1.5M
+# steps: results/cells/moving. Seed 1's greedy failures (83.2%) all stop just outside the target (distance
+# 0.10-0.16) and brake for ever, where the sampled policy nudges on (97.4%).
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
-# Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, Gaussian
-# directions: still learning at 1M (75.4% and 35.2%); at 3M seed 2 never scored (0.0%). With the directions
-# periodic (von Mises heads), seed 2 won 98.0% greedy after 1.5M steps (the powers' std kept at 1 by the same
-# bug), hence this budget.
+# Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
+# learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
+# greedy in a run whose sampler kept the powers' std at 1 (a bug, since fixed); with the fix, seed 0 won 80.4%
+# (60% training success, where the Gaussian tree's seed 0 had 93%), so the tree keeps Gaussian directions.
 # ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
 # ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
 # points the wrong way near the seam at +-pi); with the directions periodic, seed 0 won 100%.
@@ -89,7 +91,7 @@ TASKS: dict[str, Task] = {
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CATCH_CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_500_000,
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
                                 FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
