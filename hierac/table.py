@@ -73,10 +73,12 @@ class Task:
 # (60% training success, where the Gaussian tree's seed 0 had 93%), so the tree keeps Gaussian directions.
 # ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
 # ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
-# points the wrong way near the seam at +-pi); with the directions periodic, seed 0 won 100%.
+# points the wrong way near the seam at +-pi). With the directions periodic: 99.6 / 98.6 / 99.0% greedy and
+# 100% sampled (the greedy policy still trailed); annealing the entropy bonus gave seed 1 100% greedy.
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, "anneal_ent": True,
                "hidden_sizes": (128, 128)}  # fmt: skip
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per 32 env steps, i.e. one
 # per vector step. With the paper's (256, 256, 128, 64) networks a gradient step costs about 7 ms here (P-DQN),
@@ -89,7 +91,7 @@ TASKS: dict[str, Task] = {
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
     "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
-    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CATCH_CHASE_HPPO,
+    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
                                 FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
