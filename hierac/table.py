@@ -70,7 +70,8 @@ class Task:
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
 # greedy in a run whose sampler kept the powers' std at 1 (a bug, since fixed); with the fix, seed 0 won 80.4%
-# (60% training success, where the Gaussian tree's seed 0 had 93%), so the tree keeps Gaussian directions.
+# (about 60% training success, where the Gaussian tree's seed 0 had about 87%), so the tree keeps Gaussian
+# directions.
 # ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
 # ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
 # points the wrong way near the seam at +-pi). With the directions periodic: 99.6 / 98.6 / 99.0% greedy and
