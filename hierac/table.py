@@ -57,7 +57,8 @@ class Task:
         return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
-# H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 (Moving: seed 2) by short sweeps.
+# H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 (Moving: seed 2) by short sweeps;
+# the session-3 probes (Moving, periodic directions, annealing) ran with benchmarks/probe.py.
 # Moving, (64, 64) networks: at this 1.5M budget seed 0 ended at 96% training success, 96.6% stochastic but
 # 54.0% greedy success; a one-off look pointed at the option argmax stalling where the policy mixes options.
 # Annealing the entropy bonus raised seed 0 to 87.7% greedy. Seed 2 never took off with (64, 64) networks

@@ -1,0 +1,42 @@
+"""Probe a change of H-PPO settings on one task of the table: train one cell, print its curve and success.
+
+    python benchmarks/probe.py moving --seed 2 --set '{"n_envs": 16}'
+    python benchmarks/probe.py chase_attack --set '{"anneal_ent": true}' --steps 500000
+
+Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
+with the ``--set`` fields on top), then prints the training success rate at 9 evenly spaced points and the
+greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the
+table's cells are). The probes quoted in ``hierac/table.py``'s comments were run this way, each against the
+settings of its time.
+"""
+
+import argparse
+import json
+import time
+
+from hierac.table import TASKS
+from hierac.train import train
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("task", choices=list(TASKS))
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--steps", type=int, help="env steps (default: the task's budget)")
+    parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the task's, as JSON")
+    parser.add_argument("--episodes", type=int, default=300, help="evaluation episodes (default 300)")
+    args = parser.parse_args()
+    task = TASKS[args.task]
+    start = time.perf_counter()
+    agent = train(task.load_tree(), task.env, total_steps=args.steps or task.steps, seed=args.seed,
+                  config={**task.hppo, **args.set}, verbose=0)  # fmt: skip
+    seconds = time.perf_counter() - start
+    curve = [agent.history[int(i * (len(agent.history) - 1) / 8)]["success_rate"] for i in range(9)]
+    greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
+    sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
+    print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
+          f"{sampled['success_rate']:.3f}; training success " + " ".join(f"{r:.2f}" for r in curve))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
