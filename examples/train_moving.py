@@ -9,8 +9,8 @@ annealed to 0, 1.5M env steps).
 Measured: this script trains exactly as hierac.table's H-PPO cells (results/table.md, which evaluate on
 other episode seeds): seeds 0 / 1 / 2 ended at 93.0 / 83.2 / 93.8% greedy and 97.6 / 97.4 / 97.0% stochastic
 success over 500 episodes (the paper's H-PPO: 90.45%), 7.4-8.1 min of training each with three other runs on
-the 2 cores. Seed 1's greedy failures stop just outside the target and brake for ever (a deterministic
-policy has no way out of that state; the sampled one nudges on).
+the 2 cores. A one-off look at seed 1 found its greedy failures stopped just outside the target, braking
+for ever (a deterministic policy has no way out of that state; the sampled one nudges on).
 """
 
 from _common import train_and_evaluate

@@ -65,8 +65,8 @@ class Task:
 # (1.0% greedy), nor with 16 envs, reward scaling, or an entropy bonus on the option head (0.01: 10.3%; 0.03
 # annealed: 1.0%); (128, 128) networks with the bonus annealed won 88.7% greedy, but in a run whose sampler
 # kept the Gaussian std at its initial 1 (a bug, fixed in the commit after the probe). With the fix, 1.5M
-# steps: results/cells/moving. Seed 1's greedy failures (83.2%) all stop just outside the target (distance
-# 0.10-0.16) and brake for ever, where the sampled policy nudges on (97.4%).
+# steps: results/cells/moving. A one-off look at a rerun of seed 1 (83.2% greedy, 97.4% sampled) found its
+# greedy failures stopped just outside the target, braking for ever, where the sampled policy nudges on.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
