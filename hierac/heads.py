@@ -125,7 +125,7 @@ class GaussianHead(Head):
             self.direction = init_layer(nn.Linear(in_dim, 2 * len(periodic)), 0.01)
 
     def forward(self, x, mask, action, entropy=True):
-        log_prob, ent = torch.zeros(x.shape[0]), torch.zeros(x.shape[0])
+        log_prob, ent = 0.0, 0.0  # every node has a parameter, so at least one branch below makes them tensors
         if self.linear:
             mean = self.mean(x)  # (B, m)
             z = (action[:, self.linear] - mean) / self.log_std.exp()
