@@ -25,12 +25,15 @@ def main() -> None:
     parser.add_argument("--steps", type=int, help="env steps (default: the task's budget)")
     parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the task's, as JSON")
     parser.add_argument("--episodes", type=int, default=300, help="evaluation episodes (default 300)")
+    parser.add_argument("--save", help="save the trained agent to this file (load it with hierac.load_agent)")
     args = parser.parse_args()
     task = TASKS[args.task]
     start = time.perf_counter()
     agent = train(task.load_tree(), task.env, total_steps=args.steps or task.steps, seed=args.seed,
                   config={**task.hppo, **args.set}, verbose=0)  # fmt: skip
     seconds = time.perf_counter() - start
+    if args.save:
+        agent.save(args.save)
     curve = [agent.history[int(i * (len(agent.history) - 1) / 8)]["success_rate"] for i in range(9)]
     greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
     sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)

@@ -32,14 +32,16 @@ import football_3level
 import numpy as np
 
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, MOVING_HPPO, Task, cell_path, cell_pool, first_reach, load_cells, run_cell
+from hierac.table import FOOTBALL_HPPO, Task, cell_path, cell_pool, first_reach, load_cells, run_cell
 
 ROOT = Path(__file__).resolve().parent.parent
 # Football: hierac.table's settings, lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0,
 # 1M steps: ent_coef 0.01 on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std
 # grew to ~0.8 of the range); entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on
-# every head reached 98.2% greedy. Moving: hierac.table's settings; its cells stop at the paper's 90.45%.
-FOOTBALL, MOVING = FOOTBALL_HPPO, MOVING_HPPO
+# every head reached 98.2% greedy. Moving: the settings its cells ran with, hierac.table's before the table's
+# Moving cells moved to larger networks, annealing and gamma 0.98; its cells stop at the paper's 90.45%.
+FOOTBALL = FOOTBALL_HPPO
+MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 
 RUNS = {
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000, FOOTBALL),
