@@ -72,7 +72,8 @@ class Task:
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
 # greedy in a run whose sampler kept the powers' std at 1 (a bug, since fixed); with the fix, seed 0 won 80.4%
 # (about 60% training success, where the Gaussian tree's seed 0 had about 87%), so the tree keeps Gaussian
-# directions.
+# directions. With ent_coef 0.001 seed 2 never scored in 3M steps (0.0% greedy; seeds 0 and 1: 96.2 and 95.4%);
+# ent_coef 0.01 annealed to 0 (HALF_FIELD_HPPO) won 98.7% greedy on seed 2 (probe, 300 episodes), hence the cells.
 # ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
 # ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
 # points the wrong way near the seam at +-pi). With the directions periodic: 99.6 / 98.6 / 99.0% greedy and
@@ -81,7 +82,8 @@ MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0
                "hidden_sizes": (128, 128)}  # fmt: skip
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}
-FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}
+FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}  # Football3Level (and the tree study's two levels)
+HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per 32 env steps, i.e. one
 # per vector step. With the paper's (256, 256, 128, 64) networks a gradient step costs about 7 ms here (P-DQN),
 # so one per env step would make a 1M-step cell take hours; this way a cell takes minutes and each transition
@@ -96,7 +98,7 @@ TASKS: dict[str, Task] = {
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
-                                FOOTBALL_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
+                                HALF_FIELD_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
 EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"
