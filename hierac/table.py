@@ -70,7 +70,8 @@ class Task:
 # Session 4, to lift seed 1 (probes, 300 episodes, against 82.0% for a rerun of its cell): gamma 0.98 won
 # 90.7% greedy, but as cells (the table command with it, discarded) 55.2 / 92.8 / 1.0%: seeds 0 and 2 took
 # off late or not at all; n_epochs 8 won 90.7% but took off only after about 1.2M steps; 2M steps won 87.0%,
-# but as cells 95.4 / 84.2 / 78.0%. So the cells keep these settings and 1.5M steps.
+# but as cells 95.4 / 84.2 / 78.0%. So the cells keep these settings and 1.5M steps. probe.py with --episodes 500
+# reproduces such a cell (checked: seed 2 with gamma 0.98, and with 2M steps).
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
