@@ -91,12 +91,14 @@ def test_annealed_entropy_bonus_reaches_the_update():
     assert not torch.allclose(updated(0.5, 0.5), updated(0.5, 1.0))
 
 
-@pytest.mark.parametrize("anneal", [False, True])
-def test_entropy_scale_follows_the_schedule(anneal):
-    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal)
+@pytest.mark.parametrize(
+    ("anneal", "frac", "expected"),
+    [(False, 1.0, [1.0] * 4), (True, 1.0, [1.0, 0.75, 0.5, 0.25]), (True, 0.5, [1.0, 0.5, 0.0, 0.0])],
+)
+def test_entropy_scale_follows_the_schedule(anneal, frac, expected):
+    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal, ent_anneal_frac=frac)
     agent = trainer.run(4 * 256, verbose=0)
     trainer.close()
-    expected = [1.0, 0.75, 0.5, 0.25] if anneal else [1.0] * 4
     assert [row["ent_scale"] for row in agent.history] == expected
 
 
