@@ -40,8 +40,8 @@ class HPPOConfig(BaseModel):
     anneal_ent: bool = Field(
         False, description="Anneal the entropy bonus linearly to 0 over training, so the policy can sharpen."
     )
-    ent_anneal_frac: float = Field(
-        1.0, gt=0, le=1, description="With anneal_ent: the fraction of training by which the bonus reaches 0."
+    ent_stop_frac: float = Field(
+        1.0, gt=0, le=1, description="The entropy bonus is 0 from this fraction of training on (1.0: never)."
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

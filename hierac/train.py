@@ -251,9 +251,9 @@ class Trainer:
                     frac = remaining if cfg.anneal_lr else 1.0
                     for group in self.optimizer.param_groups:
                         group["lr"] = frac * cfg.learning_rate
-                    ent_scale = (
-                        max(0.0, 1.0 - self.update_index / n_updates / cfg.ent_anneal_frac) if cfg.anneal_ent else 1.0
-                    )
+                    ent_scale = remaining if cfg.anneal_ent else 1.0
+                    if self.update_index >= cfg.ent_stop_frac * n_updates:
+                        ent_scale = 0.0
                     diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, ent_scale)
                     self.update_index += 1
                     self.elapsed = time.perf_counter() - start

@@ -93,10 +93,11 @@ def test_annealed_entropy_bonus_reaches_the_update():
 
 @pytest.mark.parametrize(
     ("anneal", "frac", "expected"),
-    [(False, 1.0, [1.0] * 4), (True, 1.0, [1.0, 0.75, 0.5, 0.25]), (True, 0.5, [1.0, 0.5, 0.0, 0.0])],
-)
+    [(False, 1.0, [1.0] * 4), (True, 1.0, [1.0, 0.75, 0.5, 0.25]), (True, 0.5, [1.0, 0.75, 0.0, 0.0]),
+     (False, 0.75, [1.0, 1.0, 1.0, 0.0])],
+)  # fmt: skip
 def test_entropy_scale_follows_the_schedule(anneal, frac, expected):
-    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal, ent_anneal_frac=frac)
+    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal, ent_stop_frac=frac)
     agent = trainer.run(4 * 256, verbose=0)
     trainer.close()
     assert [row["ent_scale"] for row in agent.history] == expected
