@@ -72,6 +72,16 @@ class Task:
 # off late or not at all; n_epochs 8 won 90.7% but took off only after about 1.2M steps; 2M steps won 87.0%,
 # but as cells 95.4 / 84.2 / 78.0%. So the cells keep these settings and 1.5M steps. probe.py with --episodes 500
 # reproduces such a cell (checked: seed 2 with gamma 0.98, and with 2M steps).
+# Session 5, as cells (500 episodes, greedy %, seeds 0 / 1 / 2, discarded; "x" = never took off, <2%):
+# anneal_lr False x / 89.2 / x; critic (256, 256) 93.4 / x / 96.4; the entropy bonus annealed to 0 by half
+# the run (ent_anneal_frac 0.5 at commit 77e2355) 95.4 / x / 94.6, with gamma 0.995 93.8 / 90.6 / x; gamma
+# 0.995 75.4 / 94.8 / -; gamma 0.999 - / 12.2 / 21.8 (late takeoff, 87% sampled on seed 1); the bonus cut to
+# 0 at half the run (ent_stop_frac 0.5; the first half is these cells' own) 83.2 / 86.6 / 95.8. Seed 1 with
+# ent_anneal_frac 0.75, or 0.5 with an option-head bonus of 0.01: x. Seed 1 with the paper's (256, 256, 128,
+# 64) networks (probe, 300 episodes): 38.3%, still learning. A run that never took off (anneal_lr False,
+# seed 2), greedy over 40 episodes: it turns on 78% of steps and brakes on 4%, at speeds of 8-20, passing
+# within about 0.06 of the target centre without stopping. Whether a seed takes off, and its greedy rate once
+# it has (75-96%), change with any of these settings, so none is kept.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
