@@ -7,7 +7,8 @@ Runs ``--episodes`` greedy episodes (reset seeds ``--seed``, ``--seed`` + 1, ...
 reach ``info["success"]`` it prints its length, the root options of its last 10 steps, and the root-option
 frequencies of ``--samples`` sampled actions at its final observation. A failure whose last ``--stall``
 steps all took one root option is counted as a stall: a state the deterministic policy repeats until the
-episode ends, where a sampled policy would take another option with the printed probability.
+episode ends, where a sampled policy would take another option with the printed probability. Last, the share
+of each root option over every greedy step of every episode.
 """
 
 import argparse
@@ -32,6 +33,7 @@ def main() -> None:
     names = list(agent.tree.root.options)
     env = gym.make(args.env)
     failures = stalls = 0
+    shares = np.zeros(len(names))  # root options over every greedy step
     other = []  # at each stall: the sampled probability of leaving the stalled option
     for episode in range(args.episodes):
         obs, info = env.reset(seed=args.seed + episode)
@@ -42,6 +44,7 @@ def main() -> None:
             options.append(int(action[0]))
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
+        shares += np.bincount(options, minlength=len(names))
         if info.get("success"):
             continue
         failures += 1
@@ -57,6 +60,8 @@ def main() -> None:
     print(f"{failures} of {args.episodes} greedy episodes failed; {stalls} ended in a stall (one option for the "
           f"last {args.stall} steps)" + (f", where sampling leaves it with probability {np.mean(other):.2f} on "
           f"average" if other else ""))  # fmt: skip
+    shares /= shares.sum()
+    print("root options over every greedy step: " + ", ".join(f"{n} {p:.2f}" for n, p in zip(names, shares)))
 
 
 if __name__ == "__main__":

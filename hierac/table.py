@@ -79,9 +79,9 @@ class Task:
 # 0 at half the run (ent_stop_frac 0.5; the first half is these cells' own) 83.2 / 86.6 / 95.8. Seed 1 with
 # ent_anneal_frac 0.75, or 0.5 with an option-head bonus of 0.01: x. Seed 1 with the paper's (256, 256, 128,
 # 64) networks (probe, 300 episodes): 38.3%, still learning. A run that never took off (anneal_lr False,
-# seed 2), greedy over 40 episodes: it turns on 78% of steps and brakes on 4%, at speeds of 8-20, passing
-# within about 0.06 of the target centre without stopping. Whether a seed takes off, and its greedy rate once
-# it has (75-96%), change with any of these settings, so none is kept.
+# seed 2; benchmarks/greedy_failures.py --episodes 40 --seed 7000) turns on 76% of its greedy steps and brakes
+# on 4%. Whether a seed takes off, and its greedy rate once it has (75-96%), change with any of these
+# settings, so none is kept.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
