@@ -41,7 +41,12 @@ class HPPOConfig(BaseModel):
         False, description="Anneal the entropy bonus linearly to 0 over training, so the policy can sharpen."
     )
     ent_stop_frac: float = Field(
-        1.0, gt=0, le=1, description="The entropy bonus is 0 from this fraction of training on (1.0: never)."
+        1.0, gt=0, le=1, description="From this fraction of training on, the entropy weights are late_ent_coef."
+    )
+    late_ent_coef: float | dict[str, float] = Field(
+        0.0,
+        description="Entropy weight from ent_stop_frac on, like ent_coef (0: no bonus). A negative weight sharpens "
+        "the policy, so that the greedy policy it is evaluated with is the one it trained with.",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
@@ -79,12 +84,6 @@ class HPPOConfig(BaseModel):
     @property
     def minibatch_size(self) -> int:
         return self.batch_size // self.n_minibatches
-
-    def entropy_coef(self, node_name: str) -> float:
-        """The entropy weight of one node."""
-        if isinstance(self.ent_coef, dict):
-            return self.ent_coef.get(node_name, 0.0)
-        return self.ent_coef
 
     @classmethod
     def paper(cls, **overrides: Any) -> HPPOConfig:

@@ -131,19 +131,30 @@ def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
     return norm
 
 
+def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float = 0.0) -> torch.Tensor:
+    """Each node's entropy weight after ``progress`` (a fraction) of training: ``ent_coef``, annealed
+    linearly to 0 with ``anneal_ent``, then ``late_ent_coef`` from ``ent_stop_frac`` on."""
+    late = progress >= config.ent_stop_frac
+    weights = config.late_ent_coef if late else config.ent_coef
+    scale = 1.0 - progress if config.anneal_ent and not late else 1.0
+    if isinstance(weights, dict):
+        return scale * torch.tensor([weights.get(name, 0.0) for name in node_names])
+    return scale * torch.full((len(node_names),), weights)
+
+
 def update(
     policy: HybridActorCritic,
     optimizer: torch.optim.Optimizer,
     batch: Batch,
     config: HPPOConfig,
-    ent_scale: float = 1.0,
+    progress: float = 0.0,
 ) -> dict[str, float]:
-    """Epochs of minibatch updates over one rollout, with the entropy weights scaled by ``ent_scale`` (the
-    annealing fraction). Returns diagnostics averaged over minibatches, per node
-    under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, plus the first minibatch's
-    ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
+    """Epochs of minibatch updates over one rollout, ``progress`` (a fraction) into training, which sets the
+    entropy weights (:func:`entropy_weights`). Returns diagnostics averaged over minibatches, per node
+    under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, ``ent_coef/<node>``, plus the first
+    minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.nodes]
-    ent_coefs = ent_scale * torch.tensor([config.entropy_coef(name) for name in names])
+    ent_coefs = entropy_weights(config, names, progress)
     params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}
     n_updates = 0
@@ -172,6 +183,7 @@ def update(
             break
 
     means = {key: value / n_updates for key, value in sums.items()}
+    means["ent_coef"] = ent_coefs
     out: dict[str, float] = {"first_ratio_max_dev": first_dev, "updates": float(n_updates)}
     for key, value in means.items():
         if value.ndim == 0:

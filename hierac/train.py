@@ -247,20 +247,16 @@ class Trainer:
         try:
             with torch_threads(cfg.torch_threads):
                 while self.update_index < n_updates:
-                    remaining = 1.0 - self.update_index / n_updates
-                    frac = remaining if cfg.anneal_lr else 1.0
+                    trained = self.update_index / n_updates  # the fraction of training behind
+                    frac = 1.0 - trained if cfg.anneal_lr else 1.0
                     for group in self.optimizer.param_groups:
                         group["lr"] = frac * cfg.learning_rate
-                    ent_scale = remaining if cfg.anneal_ent else 1.0
-                    if self.update_index >= cfg.ent_stop_frac * n_updates:
-                        ent_scale = 0.0
-                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, ent_scale)
+                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, trained)
                     self.update_index += 1
                     self.elapsed = time.perf_counter() - start
                     metrics = {
                         "update": self.update_index, "steps": self.steps, "time": self.elapsed,
                         "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
-                        "ent_scale": ent_scale,
                         **self.episode_stats(), **diagnostics,
                     }  # fmt: skip
                     self.agent.history.append(metrics)

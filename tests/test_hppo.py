@@ -76,31 +76,51 @@ def test_ratio_is_exactly_one_on_the_first_minibatch(ratio):
     trainer.close()
 
 
-def test_annealed_entropy_bonus_reaches_the_update():
-    def updated(ent_coef, ent_scale):
-        trainer = _trainer(ent_coef=ent_coef)
-        batch = trainer.collect()
-        torch.manual_seed(1)  # the same minibatch shuffles
-        hppo.update(trainer.policy, trainer.optimizer, batch, trainer.config, ent_scale)
-        trainer.close()
-        return torch.cat([p.detach().reshape(-1) for p in trainer.policy.parameters()])
+def _updated(progress=0.0, **config):
+    """The policy's parameters and its entropies after one update at ``progress`` of training."""
+    trainer = _trainer(**config)
+    batch = trainer.collect()
+    torch.manual_seed(1)  # the same minibatch shuffles
+    hppo.update(trainer.policy, trainer.optimizer, batch, trainer.config, progress)
+    with torch.no_grad():
+        out = trainer.policy(batch.obs, batch.masks, batch.discrete, batch.continuous)
+        entropy = (out.entropy * out.active).sum(0) / out.active.sum(0)  # per node, over its active steps
+    trainer.close()
+    return torch.cat([p.detach().reshape(-1) for p in trainer.policy.parameters()]), entropy
 
-    plain = updated(0.0, 1.0)
-    torch.testing.assert_close(updated(0.5, 0.0), plain, rtol=0, atol=0)  # scaled to 0: no bonus at all
-    assert not torch.allclose(updated(0.5, 1.0), plain)
-    assert not torch.allclose(updated(0.5, 0.5), updated(0.5, 1.0))
+
+def test_entropy_weights_reach_the_update():
+    plain, plain_entropy = _updated(ent_coef=0.0)
+    late = {"ent_coef": 0.5, "ent_stop_frac": 0.5}
+    torch.testing.assert_close(_updated(0.5, **late)[0], plain, rtol=0, atol=0)  # late weight 0: no bonus at all
+    assert not torch.allclose(_updated(0.0, **late)[0], plain)
+    annealed = {"ent_coef": 0.5, "anneal_ent": True}
+    assert not torch.allclose(_updated(0.5, **annealed)[0], _updated(0.0, **annealed)[0])
+    # a negative late weight sharpens every node: lower entropy than after the same update without it
+    _, sharpened = _updated(0.5, **late, late_ent_coef=-0.5)
+    assert (sharpened < plain_entropy).all(), (sharpened, plain_entropy)
+
+
+def test_entropy_weights_per_node_and_phase():
+    config = HPPOConfig(ent_coef={"b": 0.2}, anneal_ent=True, ent_stop_frac=0.5, late_ent_coef={"a": -0.1})
+    names = ["a", "b", "c"]
+    torch.testing.assert_close(hppo.entropy_weights(config, names, 0.0), torch.tensor([0.0, 0.2, 0.0]))
+    torch.testing.assert_close(hppo.entropy_weights(config, names, 0.25), torch.tensor([0.0, 0.15, 0.0]))
+    torch.testing.assert_close(hppo.entropy_weights(config, names, 0.5), torch.tensor([-0.1, 0.0, 0.0]))
 
 
 @pytest.mark.parametrize(
-    ("anneal", "frac", "expected"),
-    [(False, 1.0, [1.0] * 4), (True, 1.0, [1.0, 0.75, 0.5, 0.25]), (True, 0.5, [1.0, 0.75, 0.0, 0.0]),
-     (False, 0.75, [1.0, 1.0, 1.0, 0.0])],
+    ("anneal", "frac", "late", "expected"),
+    [(False, 1.0, 0.0, [1.0] * 4), (True, 1.0, 0.0, [1.0, 0.75, 0.5, 0.25]), (True, 0.5, 0.0, [1.0, 0.75, 0.0, 0.0]),
+     (False, 0.75, 0.0, [1.0, 1.0, 1.0, 0.0]), (True, 0.5, -0.1, [1.0, 0.75, -1.0, -1.0])],
 )  # fmt: skip
-def test_entropy_scale_follows_the_schedule(anneal, frac, expected):
-    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal, ent_stop_frac=frac)
+def test_entropy_weights_follow_the_schedule(anneal, frac, late, expected):
+    trainer = _trainer(ent_coef=0.1, anneal_ent=anneal, ent_stop_frac=frac, late_ent_coef=late)
     agent = trainer.run(4 * 256, verbose=0)
     trainer.close()
-    assert [row["ent_scale"] for row in agent.history] == expected
+    for name in ("action", "left"):
+        weights = [row[f"ent_coef/{name}"] for row in agent.history]
+        np.testing.assert_allclose(weights, [0.1 * e for e in expected], rtol=1e-6)
 
 
 def _loss_and_grads(policy, batch, config):
