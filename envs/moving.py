@@ -82,8 +82,8 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
 
     gym-hybrid's: ``previous distance − distance − 0.001`` per step; on the winning step that plus 1;
     −1 (instead) on leaving the field or on the 200th step. gym-hybrid gives the time-limit −1 one step
-    later (``step > 200``); here the TimeLimit ends the episode at 200, so the env counts its own steps and
-    gives the −1 on step 200 (and on any later step of the unwrapped env).
+    later (``step > 200``); here the episode ends at 200, the registration's time limit, so the env counts
+    its own steps and gives the −1 on step 200.
 
     ## Starting State
 
@@ -93,13 +93,17 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
 
     ## Episode End
 
-    Terminated on a win (``info["success"] = True``) or when the agent leaves the field (``|x| > 1`` or
-    ``|y| > 1``, loss). Truncated at 200 steps by the registration's ``TimeLimit`` (with the −1 above).
+    Terminated on a win (``info["success"] = True``), when the agent leaves the field (``|x| > 1`` or
+    ``|y| > 1``, loss), or on the 200th step (loss). The time limit is part of the task: the observation
+    carries the step count and running out of time costs −1, so its end is a termination (gym-hybrid's
+    ``done``), and a learner must not bootstrap past it. The registration's ``TimeLimit`` also sets
+    ``truncated`` on that step.
 
     ## Arguments
 
     ``gymnasium.make("hierac_envs/Moving-v0", render_mode=None, max_steps=200)``: ``max_steps`` is the
-    step count of the −1 penalty and of the observation's time feature (keep it equal to the TimeLimit);
+    step of the time-limit loss (−1, terminated) and the scale of the observation's time feature (keep it
+    equal to the TimeLimit);
     ``render_mode`` is ``"rgb_array"`` (a 432x480 frame: field, target area, agent with heading and velocity,
     last action with its parameter) or ``"human"`` (needs pygame).
 
@@ -190,15 +194,16 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
 
         success = self._distance < TARGET_RADIUS and self._speed == 0.0
         out = abs(self._x) > FIELD_HALF or abs(self._y) > FIELD_HALF
+        timed_out = self._steps >= self.max_steps
         if success:
             reward = last_distance - self._distance - STEP_PENALTY + WIN_REWARD
-        elif out or self._steps >= self.max_steps:
+        elif out or timed_out:
             reward = LOSS_REWARD
         else:
             reward = last_distance - self._distance - STEP_PENALTY
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, success or out, False, self._info(success)
+        return self._observation(), reward, success or out or timed_out, False, self._info(success)
 
     def _observation(self) -> np.ndarray:
         self._obs[:] = (

@@ -82,6 +82,13 @@ class Task:
 # seed 2; benchmarks/greedy_failures.py --episodes 40 --seed 7000) turns on 76% of its greedy steps and brakes
 # on 4%. Whether a seed takes off, and its greedy rate once it has (75-96%), change with any of these
 # settings, so none is kept.
+# Session 6: the stall is where the option head stays mixed (sampled, it moves on; greedy, it brakes for ever).
+# An entropy penalty on the option head from half the run on (late_ent_coef {action: -0.02}, ent_stop_frac
+# 0.5; the first half is the run before) sharpens it, so that the policy trained on is the greedy one: with
+# the env of that time (whose time limit truncated; see hierac_envs.moving), 96.8 / 97.6 / 96.0% greedy
+# (96.4 / 97.8 / 97.4% sampled), against 93.0 / 83.2 / 93.8% without it. The env now terminates at its time
+# limit (the observation carries the step and the limit costs -1: H-PPO's critic had bootstrapped past it to
+# values of -5 to -6 at the limit, measured on a saved agent), so every Moving cell was run again.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
@@ -94,7 +101,7 @@ class Task:
 # points the wrong way near the seam at +-pi). With the directions periodic: 99.6 / 98.6 / 99.0% greedy and
 # 100% sampled (the greedy policy still trailed); annealing the entropy bonus gave seed 1 100% greedy.
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, "anneal_ent": True,
-               "hidden_sizes": (128, 128)}  # fmt: skip
+               "hidden_sizes": (128, 128), "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02}}  # fmt: skip
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
 CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}  # Football3Level (and the tree study's two levels)

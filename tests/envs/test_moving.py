@@ -82,7 +82,7 @@ def test_leaving_the_field_ends_the_episode_with_minus_one() -> None:
     assert env.observation_space.contains(obs)
 
 
-def test_the_200th_step_gives_minus_one_and_truncates() -> None:
+def test_the_200th_step_gives_minus_one_and_terminates() -> None:
     env = gym.make(ENV_ID)
     env.reset(seed=0)
     env.unwrapped._target_x, env.unwrapped._target_y = 0.9, 0.9
@@ -90,7 +90,8 @@ def test_the_200th_step_gives_minus_one_and_truncates() -> None:
     env.unwrapped._distance = math.dist((-0.9, -0.9), (0.9, 0.9))
     for step in range(1, 201):
         obs, reward, terminated, truncated, _ = env.step((TURN, np.array([0.1], np.float32)))
-        assert not terminated and truncated == (step == 200)
+        assert terminated == (step == 200)  # the time limit is part of the task: no bootstrap past it
+        assert truncated == (step == 200)  # the registration's TimeLimit, on the same step
         assert reward == pytest.approx(-1.0 if step == 200 else -0.001)
         assert obs[9] == pytest.approx(step / 200)
 
