@@ -2,12 +2,14 @@
 
     python benchmarks/probe.py moving --seed 2 --set '{"n_envs": 16}'
     python benchmarks/probe.py chase_attack --set '{"anneal_ent": true}' --steps 500000
+    python benchmarks/probe.py moving --seed 5 --takeoff 0.5 900000   # does it take off, and when?
 
 Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
 with the ``--set`` fields on top), then prints the training success rate at 9 evenly spaced points and the
 greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the
-table's cells are). The probes quoted in ``hierac/table.py``'s comments were run this way, each against the
-settings of its time.
+table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the training
+success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped. The
+probes quoted in ``hierac/table.py``'s comments were run this way, each against the settings of its time.
 """
 
 import argparse
@@ -26,12 +28,24 @@ def main() -> None:
     parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the task's, as JSON")
     parser.add_argument("--episodes", type=int, default=300, help="evaluation episodes (default 300)")
     parser.add_argument("--save", help="save the trained agent to this file (load it with hierac.load_agent)")
+    parser.add_argument("--takeoff", nargs=2, type=float, metavar=("RATE", "STEPS"),
+                        help="stop at this training success or past this many env steps; no evaluation")  # fmt: skip
     args = parser.parse_args()
     task = TASKS[args.task]
+
+    def takeoff(metrics: dict[str, float]) -> bool:
+        rate, steps = args.takeoff
+        return not (metrics["success_rate"] >= rate or metrics["steps"] >= steps)
+
     start = time.perf_counter()
     agent = train(task.load_tree(), task.env, total_steps=args.steps or task.steps, seed=args.seed,
-                  config={**task.hppo, **args.set}, verbose=0)  # fmt: skip
+                  config={**task.hppo, **args.set}, verbose=0, on_update=takeoff if args.takeoff else None)  # fmt: skip
     seconds = time.perf_counter() - start
+    if args.takeoff:
+        last = agent.history[-1]
+        print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, stopped at {last['steps']:,} steps with "
+              f"training success {last['success_rate']:.2f}")  # fmt: skip
+        return
     if args.save:
         agent.save(args.save)
     curve = [agent.history[int(i * (len(agent.history) - 1) / 8)]["success_rate"] for i in range(9)]
