@@ -39,8 +39,8 @@ ROOT = Path(__file__).resolve().parent.parent
 # 1M steps: ent_coef 0.01 on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std
 # grew to ~0.8 of the range); entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on
 # every head reached 98.2% greedy. Moving: the settings its cells ran with, hierac.table's before the table's
-# Moving cells moved to larger networks and annealing; its cells stop at the paper's 90.45%. They ran before
-# Moving-v0's time limit became a termination (session 6) and were not run again since.
+# Moving cells moved to larger networks and annealing; its cells stop at the paper's 90.45%. They were run again
+# (session 6) after Moving-v0's time limit became a termination.
 FOOTBALL = FOOTBALL_HPPO
 MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 
