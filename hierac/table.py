@@ -87,15 +87,15 @@ class Task:
 # 0.5; the first half is the run before) sharpens it, so that the policy trained on is the greedy one: with
 # the env of that time (whose time limit truncated; see hierac_envs.moving), 96.8 / 97.6 / 96.0% greedy
 # (96.4 / 97.8 / 97.4% sampled), against 93.0 / 83.2 / 93.8% without it. The env now terminates at its time
-# limit (the observation carries the step and the limit costs -1: H-PPO's critic had bootstrapped past it to
-# values of -5 to -6 at the limit, measured on a saved agent), so every Moving cell was run again. With the
-# terminating env these settings won 93.8 / 93.2 / 1.0% greedy as cells: seed 2 never took off. Runs until
-# 0.5 training success (the cells' schedule, stopped there or at 900k steps: benchmarks/probe.py --takeoff 0.5
-# 900000), seeds 0-5: these settings took off on 3 of 6 seeds by 900k (seed 0 only at about 1M; seeds 2 and 5
-# never); with an entropy bonus of 0.01 on the option head too, on 6 of 6, after 202-510k steps (gamma 0.995:
-# seeds 1 and 2 after 362k and 359k; 16 envs: seed 2 after 477k; gae_lambda 0.9: seed 2 never; init_log_std
-# -0.5: seed 2 after 758k). Hence the option-head bonus: the first half explores the options, the second
-# sharpens them. As cells: 93.8 / 91.4 / 93.4% greedy, 99.0 / 98.0 / 97.2% sampled.
+# limit (the observation carries the step and the limit costs -1: H-PPO's critic had bootstrapped past it
+# to values of -5.3 to -6.5 at the limit, benchmarks/values_at_time_limit.py), so every Moving cell was run
+# again. With the terminating env these settings won 93.8 / 93.2 / 1.0% greedy as cells: seed 2 never took
+# off. Runs until 0.5 training success (the cells' schedule, stopped there or at 900k steps: benchmarks/
+# probe.py --takeoff 0.5 900000), seeds 0-5: these settings took off on 3 of 6 seeds by 900k (seed 0 only at
+# about 1M; seeds 2 and 5 never); with an entropy bonus of 0.01 on the option head too, on 6 of 6, after
+# 202-510k steps (gamma 0.995: seeds 1 and 2 after 362k and 359k; 16 envs: seed 2 after 477k; gae_lambda 0.9:
+# seed 2 never; init_log_std -0.5: seed 2 after 758k). Hence the option-head bonus: the first half explores
+# the options, the second sharpens them. As cells: 93.8 / 91.4 / 93.4% greedy, 99.0 / 98.0 / 97.2% sampled.
 # Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
 # Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
 # learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
