@@ -1,7 +1,6 @@
 """The ``hierac`` command line: one-line errors with exit 2 for user mistakes, and train -> eval -> render ->
 plot on a tiny real run."""
 
-import inspect
 import subprocess
 import sys
 from pathlib import Path
@@ -96,11 +95,6 @@ def test_tree_prints_the_tree_and_draws_it(capsys, tmp_path):
 
 def test_table_hands_its_arguments_to_the_table_runner(capsys):
     code, out, err = run_cli(capsys, "table", "--help")
-    try:
-        import hierac.table  # noqa: F401
-    except ModuleNotFoundError:
-        assert_one_line_error(code, err, "hierac table")
-        return
     assert code == 0 and "usage:" in out
 
 
@@ -115,11 +109,6 @@ def test_version(capsys):
     assert code == 0 and out.strip() == f"hierac {hierac.__version__}"
 
 
-needs_run_folders = pytest.mark.skipif(
-    "run_dir" not in inspect.signature(hierac.train).parameters, reason="hierac.train has no run_dir yet"
-)
-
-
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     """A tiny real training run from the command line: 2048 Moving steps in 2 envs."""
@@ -132,14 +121,12 @@ def run(tmp_path_factory):
     return folder
 
 
-@needs_run_folders
 def test_train_writes_a_run_folder(run):
     for name in ("tree.yaml", "config.yaml", "run.json", "metrics.csv", "checkpoint.pt", "agent.pt"):
         assert (run / name).is_file(), name
     assert len((run / "metrics.csv").read_text().splitlines()) == 1 + 16  # header + one row per update
 
 
-@needs_run_folders
 def test_eval_prints_a_table(capsys, run):
     code, out, _ = run_cli(capsys, "eval", run, "--episodes", "3")
     assert code == 0
@@ -147,7 +134,6 @@ def test_eval_prints_a_table(capsys, run):
     assert "success rate" in out and "mean return" in out and "mean length" in out
 
 
-@needs_run_folders
 def test_render_writes_a_gif_with_a_frame_per_step(capsys, run, tmp_path):
     code, out, _ = run_cli(capsys, "render", run, "--out", tmp_path / "ep.gif", "--max-steps", "12", "--seed", "1")
     assert code == 0 and "13 frames" in out
@@ -155,14 +141,12 @@ def test_render_writes_a_gif_with_a_frame_per_step(capsys, run, tmp_path):
         assert gif.format == "GIF" and gif.n_frames == 13
 
 
-@needs_run_folders
 def test_plot_draws_the_run(capsys, run, tmp_path):
     code, out, _ = run_cli(capsys, "plot", run, run, "--out", tmp_path / "curves.png")
     assert code == 0
     assert (tmp_path / "curves.png").stat().st_size > 0
 
 
-@needs_run_folders
 def test_resume_continues_the_run_to_more_steps(capsys, run):
     code, _, err = run_cli(capsys, "train", MOVING, "hierac_envs/Moving-v0", "--out", run)
     assert_one_line_error(code, err, "already exists", "--resume")

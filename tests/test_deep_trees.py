@@ -62,8 +62,8 @@ def test_random_deep_tree_samples_encodes_decodes_and_trains(seed):
     rng = np.random.default_rng(seed)
     tree = load_tree(random_tree(rng, depth=4 + seed % 2))
     assert tree.depth == 4 + seed % 2
-    kinds = {n.kind for n in tree.nodes}
-    assert kinds == {"discrete", "continuous"} or len(tree.nodes) > 3
+    assert {n.kind for n in tree.nodes} == {"discrete", "continuous"}
+    assert any(n.kind == "discrete" and n.node.is_leaf for n in tree.nodes)  # a discrete leaf too
     space = tree.to_space()
     codec = make_codec(tree, space)
     space.seed(seed)

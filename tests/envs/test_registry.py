@@ -1,7 +1,5 @@
 """API checks over every registered ``hierac_envs`` task: checker, determinism, info, vectorisation, render.
 
-The football ids are skipped (not xfailed) while ``hierac_envs.football`` does not import yet.
-
 Render protocol that every env follows (so one test covers all five): the agent is drawn last, in
 ``hierac_envs._canvas.AGENT_RGB``; the unwrapped env exposes ``canvas`` (its ``_canvas.Canvas``) and
 ``agent_xy`` (the agent's world position), so ``canvas.world_to_px(agent_xy)`` is the agent's pixel.
@@ -9,7 +7,6 @@ Render protocol that every env follows (so one test covers all five): the agent 
 
 from __future__ import annotations
 
-import importlib
 import importlib.util
 from pathlib import Path
 from typing import Any
@@ -24,6 +21,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import hierac_envs  # noqa: F401  (registers the ids)
+from hierac import load_tree
 from hierac_envs._canvas import AGENT_RGB
 
 TREES = Path(__file__).resolve().parents[2] / "action_trees"
@@ -36,25 +34,11 @@ TASKS = [
     ("hierac_envs/HalfFieldFootball-v0", "hierac_envs.football", "half_field_football.yaml"),
     ("hierac_envs/Football3Level-v0", "hierac_envs.football", "football_3level.yaml"),
 ]
-IN_PROGRESS = {"hierac_envs.football"}  # written in parallel: skipped while it does not import
-
-
-def _skip_unless_importable(module: str) -> tuple[Any, ...]:
-    if module not in IN_PROGRESS:
-        return ()
-    try:
-        importlib.import_module(module)
-    except ImportError as error:
-        return (pytest.mark.skip(reason=f"{module} does not import yet: {error}"),)
-    return ()
 
 
 def _params(with_tree: bool = False) -> list[Any]:
     return [
-        pytest.param(
-            *((env_id, tree) if with_tree else (env_id,)), marks=_skip_unless_importable(module), id=env_id[12:]
-        )
-        for env_id, module, tree in TASKS
+        pytest.param(*((env_id, tree) if with_tree else (env_id,)), id=env_id[12:]) for env_id, _module, tree in TASKS
     ]
 
 
@@ -84,10 +68,7 @@ def test_action_space_is_the_trees_space(env_id: str, tree_file: str) -> None:
 
 @pytest.mark.parametrize(("env_id", "tree_file"), ENV_IDS_AND_TREES)
 def test_action_space_matches_hierac_tree(env_id: str, tree_file: str) -> None:
-    hierac = pytest.importorskip("hierac")
-    if not hasattr(hierac, "load_tree"):
-        pytest.skip("hierac.load_tree is not written yet")
-    assert gym.make(env_id).action_space == hierac.load_tree(TREES / tree_file).to_space()
+    assert gym.make(env_id).action_space == load_tree(TREES / tree_file).to_space()
 
 
 # The render modes are checked below: check_env would also build render_mode="human", which needs pygame
