@@ -9,7 +9,7 @@ with the ``--set`` fields on top), then prints the training success rate at 9 ev
 greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the
 table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the training
 success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped. The
-probes quoted in ``hierac/table.py``'s comments were run this way, each against the settings of its time.
+probes in ``results/tuning.md`` were run this way, each against the task's settings of its time.
 """
 
 import argparse

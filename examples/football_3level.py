@@ -7,11 +7,8 @@ ball {kick(power, direction), shoot {left, centre, right}}; the env masks the ba
 not kickable (info["action_masks"]), and hierac never samples a masked option. Seven heads, one critic;
 with ``conditioning: parent`` every child head also sees the one-hot of its parent's choice.
 
-Measured on code of commit 96bd461 (1M env steps, greedy over 500 episodes): seeds 0 / 1 / 2 won 92.4 / 98.4 / 97.8%
-(mean 96.2%; seed 0 from a fresh clone through examples/quickstart.py, which trains identically; 272 s of
-training alone, 400 s for seeds 1 and 2 run two at a time with other jobs). examples/tree_study.py measured
-the same settings on code of commit 8d771f9 at 99.0 / 97.6 / 96.8%, and the paper's parallel heads at
-98.0 / 93.0 / 95.6%: float-level changes since then reorder the random streams, so per-seed values move.
+It trains as examples/quickstart.py does. Its greedy success over 500 episodes, per seed, and the tree
+study's cells with the same settings are in results/README.md ("Football3Level-v0").
 """
 
 from _common import train_and_evaluate

@@ -1,18 +1,17 @@
-"""The main job: train H-PPO on the three-level Football task for a few minutes, then report its greedy success.
+"""The main job: train H-PPO on the three-level Football task for about 5 minutes, then report its greedy success.
 
     python examples/quickstart.py [--steps N --seed S --out DIR]
 
-Football3Level-v0: score past a goalie by moving (dash(power, direction) or turn(direction)) or playing the
-ball (kick(power, direction) or shoot at the left, centre or right of the goal); the env masks the ball
-branch while the ball is not kickable. The tree is action_trees/football_3level.yaml, with every child head
-conditioned on its parent's choice (``conditioning: parent``). Training runs 1M env steps (about 4-5 minutes
-on 2 cores); the greedy policy (the most likely option at every level, the mean of every Gaussian) then plays
-500 episodes. With 500k steps (``--steps 500000``, 205 s next to other jobs) seed 0 ended at 96% training
-success but 78.4% greedy: the greedy policy needs the longer run to sharpen.
+Football3Level-v0: one player on half a pitch with no goalie must get to the ball and score, by moving
+(dash(power, direction) or turn(direction)) or playing the ball (kick(power, direction) or shoot at the left,
+centre or right of the goal mouth); the env masks the ball branch while the ball is not kickable. The tree is
+action_trees/football_3level.yaml, with every child head conditioned on its parent's choice (``conditioning:
+parent``). Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of
+every Gaussian) then plays 500 episodes.
 
-Measured from a fresh clone with the README's first command (seed 0, 2-core machine, the test suite running
-beside it for the first half): 1M env steps in 272 s (3,682 steps/s), 96% training success over the last 100
-episodes, then 92.4% greedy success over 500 episodes (mean return 16.16).
+Seen from fresh clones with the README's first command (seed 0, a shared 2-core machine): 1M env steps in
+272-324 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in another). With ``--steps 500000`` seed 0 once ended at 96% training success
+but 78.4% greedy: the greedy policy needs the longer run to sharpen.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """

@@ -35,12 +35,8 @@ from hierac.plot import plot_groups
 from hierac.table import FOOTBALL_HPPO, Task, cell_path, cell_pool, first_reach, load_cells, run_cell
 
 ROOT = Path(__file__).resolve().parent.parent
-# Football: hierac.table's settings, lr 1e-3 and a small entropy bonus. Measured on Football3Level-v0, seed 0,
-# 1M steps: ent_coef 0.01 on every head ended at 97-99% training but 89.8% greedy success (the Gaussians' std
-# grew to ~0.8 of the range); entropy only on the discrete heads learned slower (73% at 666k steps); 0.001 on
-# every head reached 98.2% greedy. Moving: the settings its cells ran with, hierac.table's before the table's
-# Moving cells moved to larger networks and annealing; its cells stop at the paper's 90.45%. They were run again
-# (session 6) after Moving-v0's time limit became a termination.
+# Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md). Moving: lr 1e-3 and a bonus on
+# the Gaussian heads, without the table's larger networks and schedules; its cells stop at the paper's 90.45%.
 FOOTBALL = FOOTBALL_HPPO
 MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}}
 

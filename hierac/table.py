@@ -57,67 +57,16 @@ class Task:
         return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
-# H-PPO settings per task (the rest: HPPOConfig defaults), tuned on seed 0 (Moving: seed 2) by short sweeps;
-# the session-3 probes (Moving, periodic directions, annealing) ran with benchmarks/probe.py.
-# Moving, (64, 64) networks: at this 1.5M budget seed 0 ended at 96% training success, 96.6% stochastic but
-# 54.0% greedy success; a one-off look pointed at the option argmax stalling where the policy mixes options.
-# Annealing the entropy bonus raised seed 0 to 87.7% greedy. Seed 2 never took off with (64, 64) networks
-# (1.0% greedy), nor with 16 envs, reward scaling, or an entropy bonus on the option head (0.01: 10.3%; 0.03
-# annealed: 1.0%); (128, 128) networks with the bonus annealed won 88.7% greedy, but in a run whose sampler
-# kept the Gaussian std at its initial 1 (a bug, fixed in the commit after the probe). With the fix, 1.5M
-# steps: results/cells/moving. A one-off look at a rerun of seed 1 (83.2% greedy, 97.4% sampled) found its
-# greedy failures stopped just outside the target, braking for ever, where the sampled policy nudges on.
-# Session 4, to lift seed 1 (probes, 300 episodes, against 82.0% for a rerun of its cell): gamma 0.98 won
-# 90.7% greedy, but as cells (the table command with it, discarded) 55.2 / 92.8 / 1.0%: seeds 0 and 2 took
-# off late or not at all; n_epochs 8 won 90.7% but took off only after about 1.2M steps; 2M steps won 87.0%,
-# but as cells 95.4 / 84.2 / 78.0%. So the cells keep these settings and 1.5M steps. probe.py with --episodes 500
-# reproduces such a cell (checked: seed 2 with gamma 0.98, and with 2M steps).
-# Session 5, as cells (500 episodes, greedy %, seeds 0 / 1 / 2, discarded; "x" = never took off, <2%):
-# anneal_lr False x / 89.2 / x; critic (256, 256) 93.4 / x / 96.4; the entropy bonus annealed to 0 by half
-# the run (ent_anneal_frac 0.5 at commit 77e2355) 95.4 / x / 94.6, with gamma 0.995 93.8 / 90.6 / x; gamma
-# 0.995 75.4 / 94.8 / -; gamma 0.999 - / 12.2 / 21.8 (late takeoff, 87% sampled on seed 1); the bonus cut to
-# 0 at half the run (ent_stop_frac 0.5; the first half is these cells' own) 83.2 / 86.6 / 95.8. Seed 1 with
-# ent_anneal_frac 0.75, or 0.5 with an option-head bonus of 0.01: x. Seed 1 with the paper's (256, 256, 128,
-# 64) networks (probe, 300 episodes): 38.3%, still learning. A run that never took off (anneal_lr False,
-# seed 2; benchmarks/greedy_failures.py --episodes 40 --seed 7000) turns on 76% of its greedy steps and brakes
-# on 4%. Whether a seed takes off, and its greedy rate once it has (75-96%), change with any of these
-# settings, so none is kept.
-# Session 6: the stall is where the option head stays mixed (sampled, it moves on; greedy, it brakes for ever).
-# An entropy penalty on the option head from half the run on (late_ent_coef {action: -0.02}, ent_stop_frac
-# 0.5; the first half is the run before) sharpens it, so that the policy trained on is the greedy one: with
-# the env of that time (whose time limit truncated; see hierac_envs.moving), 96.8 / 97.6 / 96.0% greedy
-# (96.4 / 97.8 / 97.4% sampled), against 93.0 / 83.2 / 93.8% without it. The env now terminates at its time
-# limit (the observation carries the step and the limit costs -1: H-PPO's critic had bootstrapped past it
-# to values of -5.3 to -6.5 at the limit, benchmarks/values_at_time_limit.py), so every Moving cell was run
-# again. With the terminating env these settings won 93.8 / 93.2 / 1.0% greedy as cells: seed 2 never took
-# off. Runs until 0.5 training success (the cells' schedule, stopped there or at 900k steps: benchmarks/
-# probe.py --takeoff 0.5 900000), seeds 0-5: these settings took off on 3 of 6 seeds by 900k (seed 0 only at
-# about 1M; seeds 2 and 5 never); with an entropy bonus of 0.01 on the option head too, on 6 of 6, after
-# 202-510k steps (gamma 0.995: seeds 1 and 2 after 362k and 359k; 16 envs: seed 2 after 477k; gae_lambda 0.9:
-# seed 2 never; init_log_std -0.5: seed 2 after 758k). Hence the option-head bonus: the first half explores
-# the options, the second sharpens them. As cells: 93.8 / 91.4 / 93.4% greedy, 99.0 / 98.0 / 97.2% sampled.
-# Football3Level: 98.0% and 93.0% greedy on seeds 0 and 1 after 1M steps (examples/tree_study.py) with the
-# Football settings (ent_coef 0.01 had ended at 89.8% greedy). HalfFieldFootball, two levels, was still
-# learning at 1M (75.4% and 35.2%), hence 3M. Its directions made periodic, 1.5M steps: seed 2 won 98.0%
-# greedy in a run whose sampler kept the powers' std at 1 (a bug, since fixed); with the fix, seed 0 won 80.4%
-# (about 60% training success, where the Gaussian tree's seed 0 had about 87%), so the tree keeps Gaussian
-# directions. With ent_coef 0.001 seed 2 never scored in 3M steps (0.0% greedy; seeds 0 and 1: 96.2 and 95.4%);
-# ent_coef 0.01 annealed to 0 (HALF_FIELD_HPPO) won 98.7% greedy on seed 2 (probe, 300 episodes), hence the cells.
-# ChaseAttack, 1M steps: the defaults (lr 3e-4, no entropy bonus) won 2.6% greedy over 3 seeds; lr 1e-3 with
-# ent_coef 0.01 won 67.8 / 66.4 / 93.4% greedy with Gaussian directions (93.0% sampled: the greedy mean
-# points the wrong way near the seam at +-pi). With the directions periodic: 99.6 / 98.6 / 99.0% greedy and
-# 100% sampled (the greedy policy still trailed); annealing the entropy bonus gave seed 1 100% greedy.
+# H-PPO settings per task (the rest: HPPOConfig defaults); what was tried, with figures: results/tuning.md
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"action": 0.01, "accelerate": 0.02, "turn": 0.02},
                "anneal_ent": True, "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02},
                "hidden_sizes": (128, 128)}  # fmt: skip
 CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
-CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}
+CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}  # annealed, the greedy policy no longer trails the sampled one
 FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}  # Football3Level (and the tree study's two levels)
-HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}
-# Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per 32 env steps, i.e. one
-# per vector step. With the paper's (256, 256, 128, 64) networks a gradient step costs about 7 ms here (P-DQN),
-# so one per env step would make a 1M-step cell take hours; this way a cell takes minutes and each transition
-# is still replayed about once on average.
+HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # with 0.001 one seed in three never scored
+# Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per vector step, so each
+# transition is replayed about once on average.
 BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
 TASKS: dict[str, Task] = {
@@ -137,7 +86,7 @@ QUICK = {"steps": 4096, "seeds": 1, "episodes": 20}
 
 def cell_pool(jobs: int) -> ProcessPoolExecutor:
     """Worker processes for cells, started with "spawn": a forked child of a process that has already run
-    torch can hang (seen here: a test session's worker never started its cell)."""
+    torch can hang (a worker forked from a pytest process never started its cell)."""
     return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
 
 

@@ -12,7 +12,7 @@ TREES = Path(__file__).resolve().parent.parent / "action_trees"
 
 @pytest.mark.slow
 def test_hppo_learns_the_three_level_football_task():
-    """examples/quickstart.py's run (measured from a fresh clone: 96% training, 92.4% greedy over 500 episodes)."""
+    """examples/quickstart.py's run (its docstring gives the success rates seen, 92-96% greedy over 500 episodes)."""
     tree = hierac.load_tree(TREES / "football_3level.yaml")
     tree = hierac.load_tree({**tree.to_dict(), "conditioning": "parent"})
     agent = hierac.train(tree, "hierac_envs/Football3Level-v0", total_steps=1_000_000, seed=0, verbose=0,
