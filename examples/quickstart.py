@@ -10,8 +10,9 @@ parent``). Training runs 1M env steps; the greedy policy (the most likely option
 every Gaussian) then plays 500 episodes.
 
 Seen from fresh clones with the README's first command (seed 0, a shared 2-core machine): 1M env steps in
-272-324 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in another). With ``--steps 500000`` seed 0 once ended at 96% training success
-but 78.4% greedy: the greedy policy needs the longer run to sharpen.
+272-324 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in another). With
+``--steps 500000`` seed 0 once ended at 96% training success but 78.4% greedy: the greedy policy needs the
+longer run to sharpen.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """

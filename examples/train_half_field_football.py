@@ -2,13 +2,14 @@
 
     python examples/train_half_field_football.py [--steps N --seed S --episodes E --out DIR]
 
-Half Field Football (pymunk): DASH, TURN and KICK to score past a goalie. Settings and budget:
-hierac.table.TASKS["half_field_football"] (lr 1e-3, entropy bonus 0.001 on every head, 3M env steps).
+Half Field Football (pymunk): one player, no goalie, DASH, TURN and KICK to score. Settings and budget:
+hierac.table.TASKS["half_field_football"] (lr 1e-3, entropy bonus 0.01 on every head, annealed to 0, 3M env
+steps).
 
 Measured: this script trains exactly as hierac.table's H-PPO cells (results/table.md, which evaluate on
-other episode seeds): seeds 0 / 1 / 2 ended at 96.2 / 95.4 / 0.0% greedy success over 500 episodes (the
-paper's H-PPO: 95.39%), 9.6-11.9 min of training each, two runs at a time. Seed 2 never took off (training
-success at most 2% in 3M steps); seed 1 only after 1M steps.
+other episode seeds): seeds 0 / 1 / 2 ended at 97.0 / 97.4 / 98.0% greedy and 94.6 / 97.2 / 97.0% stochastic
+success over 500 episodes (the paper's H-PPO: 95.39%), 25.5-26.0 min of training each, three at a time beside
+other runs on 2 cores.
 """
 
 from _common import train_and_evaluate
