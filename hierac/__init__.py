@@ -13,7 +13,7 @@ from hierac.hppo import compute_gae
 from hierac.policy import HybridActorCritic
 from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, infer_tree, make_codec
 from hierac.train import Trainer, train
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, TreeError, load_tree
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, TreeError, load_tree
 from hierac.vector import NonFiniteError
 
 __version__ = "0.1.0"
@@ -33,6 +33,7 @@ __all__ = [
     "Head",
     "HybridActorCritic",
     "NonFiniteError",
+    "ProductNode",
     "Trainer",
     "TreeError",
     "TreeSpaceMismatch",

@@ -25,7 +25,7 @@ class Batch(NamedTuple):
     masks: torch.Tensor | None  # (B, n_mask) bool, the masks in force when the action was chosen
     discrete: torch.Tensor  # (B, n_discrete) int64
     continuous: torch.Tensor  # (B, n_continuous) raw samples
-    log_prob: torch.Tensor  # (B, n_nodes) at collection
+    log_prob: torch.Tensor  # (B, n_heads) at collection
     values: torch.Tensor  # (B,) at collection
     advantages: torch.Tensor  # (B,)
     returns: torch.Tensor  # (B,)
@@ -66,9 +66,9 @@ def compute_gae(
 def hppo_loss(
     policy: HybridActorCritic, mb: Batch, config: HPPOConfig, ent_coefs: torch.Tensor
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_nodes,))."""
+    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,))."""
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous)
-    active = out.active & mb.valid.unsqueeze(-1)  # (B, n_nodes)
+    active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
     n = mb.valid.sum().clamp(min=1)
     # inactive nodes never enter a ratio: their log-ratio is 0 and carries no gradient
@@ -83,7 +83,7 @@ def hppo_loss(
 
     # policy loss
     if config.ratio == "per_node":
-        ratio = logratio.exp()  # (B, n_nodes)
+        ratio = logratio.exp()  # (B, n_heads)
         adv = advantages.unsqueeze(-1)
         pg_losses = torch.max(-adv * ratio, -adv * ratio.clamp(1 - eps, 1 + eps))
         pg_loss = ((pg_losses * weight).sum(0) / n).sum()
@@ -101,7 +101,7 @@ def hppo_loss(
     v_loss = 0.5 * (v_loss_unclipped * mb.valid).sum() / n
 
     # entropy bonus, per node over its active steps
-    entropy = (out.entropy * weight).sum(0) / n  # (n_nodes,)
+    entropy = (out.entropy * weight).sum(0) / n  # (n_heads,)
     loss = pg_loss - (ent_coefs * entropy).sum() + config.vf_coef * v_loss
 
     with torch.no_grad():
@@ -112,7 +112,7 @@ def hppo_loss(
             "v_loss": v_loss.detach(),
             "loss": loss.detach(),
             "entropy": entropy.detach(),
-            "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_nodes,)
+            "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_heads,)
             "clipfrac": (deviation.abs() > eps).sum(0) / n_active,
             "ratio_max_dev": deviation.abs().max(),
         }
@@ -153,7 +153,7 @@ def update(
     entropy weights (:func:`entropy_weights`). Returns diagnostics averaged over minibatches, per node
     under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, ``ent_coef/<node>``, plus the first
     minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
-    names = [info.name for info in policy.tree.nodes]
+    names = [info.name for info in policy.tree.head_nodes]
     ent_coefs = entropy_weights(config, names, progress)
     params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}

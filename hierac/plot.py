@@ -17,14 +17,14 @@ import networkx as nx
 import numpy as np
 
 from hierac.runs import read_metrics
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, load_tree
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, ProductNode, child_nodes, load_tree
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-KIND_COLOURS = {"discrete": "#dbe8f6", "continuous": "#fde3c8", "none": "#eeeeee"}
-KIND_EDGES = {"discrete": "#3a6ea5", "continuous": "#c8732a", "none": "#999999"}
+KIND_COLOURS = {"discrete": "#dbe8f6", "continuous": "#fde3c8", "product": "#dcf0d8", "none": "#eeeeee"}
+KIND_EDGES = {"discrete": "#3a6ea5", "continuous": "#c8732a", "product": "#3f8a3a", "none": "#999999"}
 _SEED_SUFFIX = re.compile(r"[_\-.]?seed[_\-]?\d+$")
 
 
@@ -198,6 +198,8 @@ def _bounds(low: float, high: float) -> str:
 def _kind(info: NodeInfo) -> str:
     node = info.node
     kind = "discrete leaf" if isinstance(node, DiscreteNode) and node.is_leaf else info.kind
+    if isinstance(node, ProductNode):
+        kind = f"product, all {info.size} act ({node.space})"
     return kind + (", conditioned on parent" if info.conditioned else "")
 
 
@@ -216,7 +218,7 @@ def format_tree(tree: ActionTree | dict | str | Path) -> str:
     """
     tree = load_tree(tree)
     lines = [
-        f"{tree.name}: {tree.depth} levels, {len(tree.nodes)} heads",
+        f"{tree.name}: {tree.depth} levels, {len(tree.head_nodes)} heads",
         f"{tree.nodes[0].name}: {_kind(tree.nodes[0])}",
     ]
     _format_children(tree, tree.nodes[0], "", lines)
@@ -227,11 +229,11 @@ def _format_children(tree: ActionTree, info: NodeInfo, prefix: str, lines: list[
     node = info.node
     if isinstance(node, ContinuousNode):
         items: list[tuple[str, NodeInfo | None]] = [(f"{k} {_bounds(*b)}", None) for k, b in node.params.items()]
-    elif node.is_leaf:
+    elif isinstance(node, DiscreteNode) and node.is_leaf:
         items = [(key, None) for key in node.options]
     else:
         items = []
-        for key, child in node.options.items():
+        for key, child in child_nodes(node):
             if child is None:
                 items.append((f"{key}: no parameters", None))
             else:
@@ -253,7 +255,7 @@ def _node_label(tree: ActionTree, graph_node: str, data: dict[str, Any]) -> str:
     node = info.node
     if isinstance(node, ContinuousNode):
         lines += [f"{k} {_bounds(*b)}" for k, b in node.params.items()]
-    elif node.is_leaf:
+    elif isinstance(node, DiscreteNode) and node.is_leaf:
         lines += textwrap.wrap(" | ".join(node.options), 24)
     return "\n".join(lines)
 
@@ -316,5 +318,5 @@ def draw_tree(tree: ActionTree | dict | str | Path, out_png: str | Path) -> Path
         ax.text(*pos[node], labels[node], ha="center", va="center", zorder=3, fontsize=7 if kind == "none" else 9,
                 color="#555555" if kind == "none" else "black",
                 bbox={"boxstyle": "round,pad=0.4", "fc": KIND_COLOURS[kind], "ec": KIND_EDGES[kind]})  # fmt: skip
-    ax.set_title(f"action tree {tree.name!r}: {tree.depth} levels, {len(tree.nodes)} heads", fontsize=10)
+    ax.set_title(f"action tree {tree.name!r}: {tree.depth} levels, {len(tree.head_nodes)} heads", fontsize=10)
     return _save(fig, out_png)

@@ -21,9 +21,9 @@ _NUMPY_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
 class PolicyOutput(NamedTuple):
     """What evaluating given actions gives, batch first."""
 
-    log_prob: torch.Tensor  # (B, n_nodes): each node's own log-probability
-    entropy: torch.Tensor | None  # (B, n_nodes); None when not asked for
-    active: torch.Tensor  # (B, n_nodes) bool: is the node on the executed path
+    log_prob: torch.Tensor  # (B, n_heads): each head node's own log-probability (product nodes have no head)
+    entropy: torch.Tensor | None  # (B, n_heads); None when not asked for
+    active: torch.Tensor  # (B, n_heads) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
 
 
@@ -66,8 +66,9 @@ class HybridActorCritic(nn.Module):
     """One head per node of ``tree`` (``nn.ModuleDict`` keyed by node name) on a shared encoder, one V(s).
 
     Every head produces a distribution and a sample for every state in parallel; the executed action is the
-    path that the discrete samples select. A node whose ``conditioned`` flag is set also sees the one-hot of
-    its parent's choice.
+    path that the discrete samples select, with every child of a product node on it. A product node has no
+    head. A node whose ``conditioned`` flag is set also sees the one-hot of its parent's choice (under product
+    nodes: of the nearest discrete node above).
     """
 
     def __init__(self, tree: ActionTree, obs_dim: int, config: HPPOConfig | None = None):
@@ -78,8 +79,8 @@ class HybridActorCritic(nn.Module):
         self.encoder = MLP(obs_dim, config.hidden_sizes, config.activation)
         enc_dim = self.encoder.out_dim
         self.heads = nn.ModuleDict()
-        for info in tree.nodes:
-            in_dim = enc_dim + (tree.nodes[info.parent].size if info.conditioned else 0)
+        for info in tree.head_nodes:
+            in_dim = enc_dim + (tree.nodes[info.condition].size if info.conditioned else 0)
             self.heads[info.name] = HEADS[info.kind](info, in_dim, config.init_log_std)
         if config.share_encoder:
             self.critic_trunk = None
@@ -114,32 +115,41 @@ class HybridActorCritic(nn.Module):
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
-        log_probs, entropies, actives = [], [], []
-        for info in layout.nodes:
+        log_probs, entropies = [], []
+        for info in layout.head_nodes:
             x = features
             if info.conditioned:
-                parent = layout.nodes[info.parent]
-                choice = discrete[:, layout.column[parent.index]]
-                x = torch.cat([features, nn.functional.one_hot(choice, parent.size).float()], -1)
+                choice = discrete[:, layout.column[info.condition]]
+                x = torch.cat([features, nn.functional.one_hot(choice, layout.nodes[info.condition].size).float()], -1)
             if info.kind == "discrete":
                 mask = None if masks is None else masks[:, layout.mask_slices[info.name]]
                 action = discrete[:, layout.column[info.index]]
             else:
                 mask, action = None, continuous[:, layout.slices[info.index]]
             log_prob, node_entropy = self.heads[info.name](x, mask, action, entropy)
-            if info.parent is None:
-                actives.append(torch.ones(obs.shape[0], dtype=torch.bool, device=obs.device))
-            else:
-                parent_choice = discrete[:, layout.column[info.parent]]
-                actives.append(actives[info.parent] & (parent_choice == info.option))
             log_probs.append(log_prob)
             entropies.append(node_entropy)
         return PolicyOutput(
             log_prob=torch.stack(log_probs, -1),
             entropy=torch.stack(entropies, -1) if entropy else None,
-            active=torch.stack(actives, -1),
+            active=self.active(discrete),
             value=self.value(obs),
         )
+
+    def active(self, discrete: torch.Tensor) -> torch.Tensor:
+        """(B, n_heads) bool: whether each head node is on the executed path that ``discrete`` selects. The
+        root is; a child of a discrete node is when its parent is and chose it; a child of a product node is
+        when its parent is."""
+        layout = self.layout
+        actives: list[torch.Tensor] = []  # one per node of layout.nodes, product nodes included
+        for info in layout.nodes:
+            if info.parent is None:
+                actives.append(torch.ones(discrete.shape[0], dtype=torch.bool, device=discrete.device))
+            elif info.parent in layout.column:
+                actives.append(actives[info.parent] & (discrete[:, layout.column[info.parent]] == info.option))
+            else:
+                actives.append(actives[info.parent])
+        return torch.stack([actives[info.index] for info in layout.head_nodes], -1)
 
     def actor(self) -> Actor:
         """The actor as a numpy function that chooses actions (see :class:`Actor`)."""
@@ -155,7 +165,7 @@ class Actor:
     def __init__(self, policy: HybridActorCritic):
         self.layout = policy.layout
         self.encoder = policy.encoder.numpy_forward()
-        self.samplers = [policy.heads[info.name].sampler() for info in self.layout.nodes]
+        self.samplers = [policy.heads[info.name].sampler() for info in self.layout.head_nodes]
 
     def __call__(
         self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
@@ -171,11 +181,12 @@ class Actor:
         batch = obs.shape[0]
         discrete = np.zeros((batch, layout.n_discrete), dtype=np.int64)
         continuous = np.zeros((batch, layout.n_continuous), dtype=np.float32)
-        for info, sample in zip(layout.nodes, self.samplers):
+        for info, sample in zip(layout.head_nodes, self.samplers):
             x = features
             if info.conditioned:
-                parent = layout.nodes[info.parent]
-                one_hot = np.eye(parent.size, dtype=np.float32)[discrete[:, layout.column[parent.index]]]
+                one_hot = np.eye(layout.nodes[info.condition].size, dtype=np.float32)[
+                    discrete[:, layout.column[info.condition]]
+                ]
                 x = np.concatenate([features, one_hot], axis=-1)
             if info.kind == "discrete":
                 mask = None if masks is None else masks[:, layout.mask_slices[info.name]]

@@ -26,23 +26,30 @@ CAPTION_LINES = 2
 
 
 def describe_action(layout: Layout, discrete: np.ndarray, continuous: np.ndarray) -> tuple[str, dict[str, float]]:
-    """The executed path (option names joined by `` > ``) and the parameters on it, rescaled to their bounds.
+    """The executed path (option names joined by `` > ``; a product node's children as ``key=choice`` joined by
+    `` + ``, in brackets below a choice) and the parameters on it, rescaled to their bounds.
 
     ``discrete`` and ``continuous`` are one flat row of a codec's :meth:`~hierac.spaces.Codec.decode`.
     """
-    path: list[str] = []
     params: dict[str, float] = {}
-    index: int | None = 0
-    while index is not None:
+
+    def walk(index: int | None) -> str:
+        if index is None:
+            return ""
         node = layout.nodes[index].node
         if index in layout.slices:
             values = layout.scale(index, continuous[layout.slices[index]])
             params.update({name: float(v) for name, v in zip(node.params, values)})
-            break
+            return ""
+        if index not in layout.column:  # a product node: every child acts
+            parts = [(key, walk(child)) for key, child in zip(node.children, layout.children[index])]
+            return " + ".join(f"{key}={sub}" if sub else key for key, sub in parts)
         choice = int(discrete[layout.column[index]])
-        path.append(list(node.options)[choice])
-        index = layout.children[index][choice]
-    return " > ".join(path), params
+        rest = walk(layout.children[index][choice])
+        rest = f"({rest})" if " + " in rest else rest
+        return " > ".join(filter(None, [list(node.options)[choice], rest]))
+
+    return walk(0), params
 
 
 def caption(step: int, action: str, params: dict[str, float], reward: float | None, total: float) -> list[str]:

@@ -10,8 +10,10 @@ Inside hierac an action is a *flat* pair of arrays, one row per env:
 A codec turns such a row into an action the env accepts (rescaling to ``[low, high]`` and clipping) and back.
 Three conventions are recognised automatically from the env's action space (:func:`make_codec`):
 
-- ``"oneof"``: the canonical nested ``OneOf`` of :meth:`ActionTree.to_space` (also a bare ``Discrete`` or
-  ``Box`` for a one-node tree);
+- ``"oneof"``: the canonical space of :meth:`ActionTree.to_space`: nested ``OneOf`` for discrete nodes, a ``Box``
+  per continuous node, a ``Tuple`` or ``Dict`` per product node (either fits a product node, a ``Dict`` by
+  key), ``MultiDiscrete``/``MultiBinary`` for a product of discrete leaves, and a ``Box`` of any shape (or
+  dtype) whose flattened size and bounds are a continuous node's;
 - ``"tuple"``: ``Tuple(Discrete(k), Tuple(Box_1, ..., Box_k))``, one box per option (gym-platform);
 - ``"concat"``: ``Tuple(Discrete(k), Box(m_1 + ... + m_k))``, parameters concatenated in option order
   (gym-hybrid).
@@ -26,7 +28,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector.utils import concatenate, create_empty_array
 
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, node_space
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, ProductNode, node_space
 
 _EMPTY = np.zeros(0, dtype=np.float32)
 
@@ -41,6 +43,7 @@ class Layout:
     def __init__(self, tree: ActionTree):
         self.tree = tree
         self.nodes: list[NodeInfo] = tree.nodes
+        self.head_nodes: list[NodeInfo] = tree.head_nodes  # the policy's per-node outputs follow this order
         self.discrete_nodes = [n for n in self.nodes if isinstance(n.node, DiscreteNode)]
         self.continuous_nodes = [n for n in self.nodes if isinstance(n.node, ContinuousNode)]
         self.column = {n.index: i for i, n in enumerate(self.discrete_nodes)}  # node -> discrete column
@@ -58,7 +61,10 @@ class Layout:
             self.mask_slices[n.name] = slice(start, start + n.size)
             start += n.size
         self.n_mask = start
-        self.children: dict[int, list[int | None]] = {n.index: [None] * n.size for n in self.discrete_nodes}
+        # node -> its children by option (None: parameterless), for discrete and product nodes
+        self.children: dict[int, list[int | None]] = {
+            n.index: [None] * n.size for n in self.nodes if n.kind != "continuous"
+        }
         for n in self.nodes:
             if n.parent is not None:
                 self.children[n.parent][n.option] = n.index
@@ -140,9 +146,9 @@ class Codec:
     def encode_batch(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
         """Env actions for a batch of rows, in the layout a gymnasium vector env with this space expects."""
         if isinstance(self.space, spaces.Discrete):  # one discrete node: vectorised
-            return discrete[:, 0].copy()
+            return discrete[:, 0] + self.space.start
         if isinstance(self.space, spaces.Box):  # one continuous node: vectorised
-            return self.layout.scale(0, continuous)
+            return self.layout.scale(0, continuous).reshape(-1, *self.space.shape).astype(self.space.dtype, copy=False)
         actions = [self.encode(d, c) for d, c in zip(discrete, continuous)]
         if len(actions) not in self._batch_out:
             self._batch_out[len(actions)] = create_empty_array(self.space, len(actions))
@@ -156,40 +162,76 @@ def _mismatch(tree: ActionTree, info: NodeInfo, expected: gym.Space, got: gym.Sp
     )
 
 
+def _box_fits(node: ContinuousNode, space: gym.Space) -> bool:
+    """Whether ``space`` is a Box with the node's bounds once flattened."""
+    if not isinstance(space, spaces.Box) or int(np.prod(space.shape)) != len(node.params):
+        return False
+    return bool(np.allclose(space.low.ravel(), node.low) and np.allclose(space.high.ravel(), node.high))
+
+
 def _is_empty_box(space: gym.Space) -> bool:
     return isinstance(space, spaces.Box) and space.shape == (0,)
 
 
 class OneOfCodec(Codec):
-    """The canonical convention: ``tree.to_space()``, a nested ``OneOf`` (or a bare ``Discrete``/``Box``)."""
+    """The canonical convention: ``tree.to_space()`` (nested ``OneOf``, ``Tuple``/``Dict`` for product nodes), and
+    the spaces that carry the same structure in another form: ``MultiDiscrete``/``MultiBinary`` for a product of
+    discrete leaves, a ``Box`` of any shape or float dtype for a continuous node, ``Discrete(n, start)``."""
 
     name = "oneof"
 
     @classmethod
     def matches(cls, space: gym.Space) -> bool:
-        return isinstance(space, (spaces.OneOf, spaces.Discrete, spaces.Box))
+        return isinstance(space, (spaces.OneOf, spaces.Discrete, spaces.Box, spaces.Tuple, spaces.Dict,
+                                  spaces.MultiDiscrete, spaces.MultiBinary))  # fmt: skip
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
+        self._spaces: dict[int, gym.Space] = {}  # node -> the env's subspace for it
         self._check(tree.nodes[0], space)
 
     def _check(self, info: NodeInfo, space: gym.Space) -> None:
         node = info.node
-        if not (isinstance(node, DiscreteNode) and not node.is_leaf and isinstance(space, spaces.OneOf)):
-            if node_space(node) != space:
+        self._spaces[info.index] = space
+        if isinstance(node, ContinuousNode):
+            fits = isinstance(space, spaces.Box) and space.shape is not None and int(np.prod(space.shape)) == info.size
+            if not fits or not (
+                np.allclose(space.low.ravel(), node.low) and np.allclose(space.high.ravel(), node.high)
+            ):
+                raise _mismatch(self.tree, info, node_space(node), space)
+        elif isinstance(node, ProductNode):
+            self._check_product(info, space)
+        elif node.is_leaf:
+            if not (isinstance(space, spaces.Discrete) and space.n == info.size):
+                raise _mismatch(self.tree, info, node_space(node), space)
+        elif not (isinstance(space, spaces.OneOf) and len(space.spaces) == info.size):
+            raise _mismatch(self.tree, info, node_space(node), space)
+        else:
+            for i, (key, child) in enumerate(node.options.items()):
+                if child is not None:
+                    self._check(self.tree.nodes[self.layout.children[info.index][i]], space.spaces[i])
+                elif not _is_empty_box(space.spaces[i]):
+                    raise TreeSpaceMismatch(
+                        f"option {key!r} of node {info.name!r} ({info.path}) of tree {self.tree.name!r} is "
+                        f"parameterless, but the env's subspace {i} is {space.spaces[i]!r}; expected Box(shape=(0,))"
+                    )
+
+    def _check_product(self, info: NodeInfo, space: gym.Space) -> None:
+        node, children = info.node, [self.tree.nodes[i] for i in self.layout.children[info.index]]
+        if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+            sizes = np.full(space.shape, 2) if isinstance(space, spaces.MultiBinary) else space.nvec
+            leaves = [c.size if isinstance(c.node, DiscreteNode) and c.node.is_leaf else -1 for c in children]
+            if list(np.ravel(sizes)) != leaves:
                 raise _mismatch(self.tree, info, node_space(node), space)
             return
-        if len(space.spaces) != len(node.options):
+        if isinstance(space, spaces.Dict) and set(space.spaces) == set(node.children):
+            subspaces = [space.spaces[key] for key in node.children]
+        elif isinstance(space, spaces.Tuple) and len(space.spaces) == len(children):
+            subspaces = list(space.spaces)
+        else:
             raise _mismatch(self.tree, info, node_space(node), space)
-        for i, (key, child) in enumerate(node.options.items()):
-            sub = space.spaces[i]
-            if child is not None:
-                self._check(self.tree.nodes[self.tree.node_index[child.name]], sub)
-            elif not _is_empty_box(sub):
-                raise TreeSpaceMismatch(
-                    f"option {key!r} of node {info.name!r} ({info.path}) of tree {self.tree.name!r} is "
-                    f"parameterless, but the env's subspace {i} is {sub!r}; expected Box(shape=(0,))"
-                )
+        for child, sub in zip(children, subspaces):
+            self._check(child, sub)
 
     @classmethod
     def space_for(cls, tree: ActionTree) -> gym.Space:
@@ -199,14 +241,24 @@ class OneOfCodec(Codec):
         return self._encode(0, discrete, continuous)
 
     def _encode(self, index: int, discrete: np.ndarray, continuous: np.ndarray) -> Any:
-        layout = self.layout
+        layout, space = self.layout, self._spaces[index]
         if index in layout.slices:
-            return layout.scale(index, continuous[layout.slices[index]])
-        choice = discrete[layout.column[index]]
-        if index in layout.leaves:
-            return np.int64(choice)
-        child = layout.children[index][choice]
-        return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
+            value = layout.scale(index, continuous[layout.slices[index]])
+            return value.reshape(space.shape).astype(space.dtype, copy=False)
+        if index in layout.column:
+            choice = discrete[layout.column[index]]
+            if index in layout.leaves:
+                return np.int64(choice + space.start)
+            child = layout.children[index][choice]
+            return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
+        children = layout.children[index]
+        if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+            row = discrete[[layout.column[c] for c in children]]
+            return (row + getattr(space, "start", 0)).reshape(space.shape).astype(space.dtype)
+        if isinstance(space, spaces.Dict):
+            keys = list(self.tree.nodes[index].node.children)
+            return {key: self._encode(c, discrete, continuous) for key, c in zip(keys, children)}
+        return tuple(self._encode(c, discrete, continuous) for c in children)
 
     def decode(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
         discrete = np.zeros(self.layout.n_discrete, dtype=np.int64)
@@ -215,17 +267,25 @@ class OneOfCodec(Codec):
         return discrete, continuous
 
     def _decode(self, index: int, action: Any, discrete: np.ndarray, continuous: np.ndarray) -> None:
-        layout = self.layout
+        layout, space = self.layout, self._spaces[index]
         if index in layout.slices:
-            continuous[layout.slices[index]] = layout.unscale(index, action)
+            continuous[layout.slices[index]] = layout.unscale(index, np.ravel(action))
         elif index in layout.leaves:
-            discrete[layout.column[index]] = int(action)
-        else:
+            discrete[layout.column[index]] = int(action) - int(space.start)
+        elif index in layout.column:
             choice, sub = action
             discrete[layout.column[index]] = int(choice)
             child = layout.children[index][int(choice)]
             if child is not None:
                 self._decode(child, sub, discrete, continuous)
+        elif isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+            row = np.ravel(action) - np.ravel(getattr(space, "start", 0))
+            discrete[[layout.column[c] for c in layout.children[index]]] = row
+        else:
+            node = self.tree.nodes[index].node
+            parts = [action[key] for key in node.children] if isinstance(space, spaces.Dict) else list(action)
+            for child, part in zip(layout.children[index], parts):
+                self._decode(child, part, discrete, continuous)
 
 
 def _option_boxes(tree: ActionTree) -> list[spaces.Box]:
@@ -250,7 +310,7 @@ class _TwoLevelCodec(Codec):
         super().__init__(tree, space)
         root = tree.nodes[0]
         if not isinstance(root.node, DiscreteNode) or any(
-            isinstance(c, DiscreteNode) for c in root.node.options.values()
+            c is not None and not isinstance(c, ContinuousNode) for c in root.node.options.values()
         ):
             raise TreeSpaceMismatch(
                 f"the env's action space {space!r} is a two-level parameterized space, but tree {tree.name!r} "
@@ -364,7 +424,10 @@ def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | No
         codec = CODECS[codec]
     if codec is not None:
         return codec(tree, space)
-    for cls in CODECS.values():
+    _check_supported(space)
+    # a Tuple(Discrete, ...) space is a two-level convention for a discrete root, the canonical space of a product
+    order = (OneOfCodec,) if isinstance(tree.root, ProductNode) else (TupleCodec, ConcatCodec, OneOfCodec)
+    for cls in order:
         if cls.matches(space):
             return cls(tree, space)
     raise TreeSpaceMismatch(
@@ -374,37 +437,84 @@ def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | No
     )
 
 
+_UNSUPPORTED = (spaces.Text, spaces.Graph, spaces.Sequence)
+
+
+def _check_supported(space: gym.Space, where: str = "action space") -> None:
+    """Raise TreeSpaceMismatch for spaces no action tree can express (Text, Graph, Sequence), anywhere inside."""
+    if isinstance(space, _UNSUPPORTED):
+        raise TreeSpaceMismatch(
+            f"the env's {where} is {space!r}: {type(space).__name__} spaces have no fixed size, so no action tree "
+            "fits them; hierac supports Discrete, Box, MultiDiscrete, MultiBinary, Tuple, Dict and OneOf"
+        )
+    if isinstance(space, spaces.Dict):
+        for key, sub in space.spaces.items():
+            _check_supported(sub, f"{where}[{key!r}]")
+    elif isinstance(space, (spaces.Tuple, spaces.OneOf)):
+        for i, sub in enumerate(space.spaces):
+            _check_supported(sub, f"{where}[{i}]")
+
+
 def infer_tree(space: gym.Space, name: str = "inferred") -> ActionTree:
-    """A tree with generated names (root ``action``, options ``o0, o1, ...``, params ``p0, p1, ...``).
+    """A tree for an env's action space, with generated names: root ``action``; a ``Discrete`` becomes a discrete
+    leaf (options ``o0, o1, ...``), a ``Box`` a continuous node (params ``p0, p1, ...``, flattened), a ``OneOf``
+    a discrete node, a ``Tuple`` or ``Dict`` a product node (its children named by the Dict's keys where
+    unique, else ``<parent>_<key>``), a ``MultiDiscrete``/``MultiBinary`` a product of discrete leaves.
+    ``Tuple(Discrete(k), Tuple(Box_1..Box_k))`` is read as gym-platform's two-level convention.
 
     Raises:
-        TreeSpaceMismatch: the space cannot be read as a tree (infinite bounds, or a concatenated parameter box
-            whose split among the options is ambiguous).
+        TreeSpaceMismatch: the space cannot be read as a tree (infinite bounds, an empty space, a Text, Graph
+            or Sequence space anywhere inside).
     """
-    return ActionTree(name=name, root={"name": "action", **_infer_node(space, "action")})
+    _check_supported(space)
+    return ActionTree(name=name, root={"name": "action", **_infer_node(space, "action", {"action"})})
 
 
-def _infer_node(space: gym.Space, name: str) -> dict[str, Any]:
+def _child_name(key: str, parent: str, used: set[str]) -> str:
+    name = key if key not in used else f"{parent}_{key}"
+    while name in used:
+        name += "_"
+    used.add(name)
+    return name
+
+
+def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
     if isinstance(space, spaces.Discrete):
         return {"kind": "discrete", "options": {f"o{i}": None for i in range(space.n)}}
-    if isinstance(space, spaces.Box) and len(space.shape) == 1 and space.shape[0] > 0:
-        if not (np.isfinite(space.low).all() and np.isfinite(space.high).all()):
+    if isinstance(space, spaces.Box) and space.shape and int(np.prod(space.shape)) > 0:
+        low, high = space.low.ravel(), space.high.ravel()
+        if not (np.isfinite(low).all() and np.isfinite(high).all()):
             raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite")
-        params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(space.low, space.high))}
+        params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(low, high))}
         return {"kind": "continuous", "params": params}
+    if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+        sizes = np.full(space.shape, 2) if isinstance(space, spaces.MultiBinary) else space.nvec
+        children = {str(i): spaces.Discrete(int(n)) for i, n in enumerate(np.ravel(sizes))}
+        kind = "multi_binary" if isinstance(space, spaces.MultiBinary) else "multi_discrete"
+        return _infer_product(children, name, used, kind)
+    if isinstance(space, spaces.Dict):
+        return _infer_product({str(k): sub for k, sub in space.spaces.items()}, name, used, "dict")
     if isinstance(space, spaces.OneOf):
         subspaces = list(space.spaces)
     elif TupleCodec.matches(space) and len(space.spaces[1].spaces) == space.spaces[0].n:
         subspaces = list(space.spaces[1].spaces)
-    elif ConcatCodec.matches(space):
-        raise TreeSpaceMismatch(
-            f"cannot infer a tree from {space!r}: how the {space.spaces[1].shape[0]} parameters split among the "
-            f"{space.spaces[0].n} options is ambiguous; pass a tree"
-        )
+    elif isinstance(space, spaces.Tuple):
+        return _infer_product({str(i): sub for i, sub in enumerate(space.spaces)}, name, used, "tuple")
     else:
-        raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: unsupported space")
-    options = {
-        f"o{i}": None if _is_empty_box(sub) else {"name": f"{name}_{i}", **_infer_node(sub, f"{name}_{i}")}
-        for i, sub in enumerate(subspaces)
-    }
+        raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: unsupported or empty space")
+    options: dict[str, Any] = {}
+    for i, sub in enumerate(subspaces):
+        child = _child_name(f"{name}_{i}", name, used)
+        options[f"o{i}"] = None if _is_empty_box(sub) else {"name": child, **_infer_node(sub, child, used)}
     return {"kind": "discrete", "options": options}
+
+
+def _infer_product(parts: dict[str, gym.Space], name: str, used: set[str], form: str) -> dict[str, Any]:
+    if not parts:
+        raise TreeSpaceMismatch(f"cannot infer a tree at node {name!r}: an empty {form} space has no action")
+    children = {}
+    for key, sub in parts.items():
+        child = key if form == "dict" else f"{name}_{key}"
+        child = _child_name(child, name, used)
+        children[key] = {"name": child, **_infer_node(sub, child, used)}
+    return {"kind": "product", "children": children, "space": form}

@@ -38,7 +38,7 @@ class _Rollout:
         self.masks = np.ones((*shape, layout.n_mask), dtype=bool)
         self.discrete = np.zeros((*shape, layout.n_discrete), dtype=np.int64)
         self.continuous = np.zeros((*shape, layout.n_continuous), dtype=np.float32)
-        self.log_prob = np.zeros((*shape, len(layout.nodes)), dtype=np.float32)
+        self.log_prob = np.zeros((*shape, len(layout.head_nodes)), dtype=np.float32)
         self.values = np.zeros(shape, dtype=np.float32)
         self.rewards = np.zeros(shape, dtype=np.float32)
         self.terminated = np.zeros(shape, dtype=np.float32)

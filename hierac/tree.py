@@ -3,6 +3,8 @@
 An action is chosen by walking a tree. A ``discrete`` node chooses one of its ``options``; an option leads to
 a child node or to nothing (a parameterless action). A ``continuous`` node is a vector of named parameters,
 each with finite ``[low, high]`` bounds. A discrete node whose options are all ``null`` is a discrete leaf.
+A ``product`` node chooses nothing itself: when it is on the executed path, every one of its ``children`` acts
+(a car steers, throttles and shifts gear at once); its env space is a gymnasium ``Tuple`` or ``Dict``.
 
 Trees are pydantic models, loaded from YAML (``yaml.safe_load`` only), YAML text or a dict::
 
@@ -14,6 +16,15 @@ Trees are pydantic models, loaded from YAML (``yaml.safe_load`` only), YAML text
         accelerate: {kind: continuous, params: {power: [0.0, 1.0]}}
         turn:       {kind: continuous, params: {direction: [-1.0, 1.0]}}
         brake:      null
+
+A product node (every child acts; ``space: dict`` makes its env space a ``Dict`` keyed by the children's keys)::
+
+    root:
+      kind: product
+      space: dict
+      children:
+        steer: {kind: continuous, params: {angle: [-1.0, 1.0]}}
+        gear:  {kind: discrete, options: {low: null, high: null}}
 
 This module knows nothing of torch.
 """
@@ -69,18 +80,23 @@ class DiscreteNode(_NodeBase):
     @model_validator(mode="before")
     @classmethod
     def _children_default_to_option_names(cls, data: Any) -> Any:
-        if isinstance(data, dict) and isinstance(data.get("options"), dict):
-            options = {
-                key: {"name": str(key), **child} if isinstance(child, dict) and "name" not in child else child
-                for key, child in data["options"].items()
-            }
-            data = {**data, "options": options}
-        return data
+        return _names_default_to_keys(data, "options")
 
     @property
     def is_leaf(self) -> bool:
         """A discrete node whose options are all ``None`` is a discrete leaf."""
         return all(child is None for child in self.options.values())
+
+
+def _names_default_to_keys(data: Any, field: str) -> Any:
+    """Give each child in ``data[field]`` (a mapping) its key as ``name`` unless it has one."""
+    if isinstance(data, dict) and isinstance(data.get(field), dict):
+        children = {
+            key: {"name": str(key), **child} if isinstance(child, dict) and "name" not in child else child
+            for key, child in data[field].items()
+        }
+        data = {**data, field: children}
+    return data
 
 
 class ContinuousNode(_NodeBase):
@@ -110,8 +126,55 @@ class ContinuousNode(_NodeBase):
         return np.array([b[1] for b in self.params.values()], dtype=np.float32)
 
 
-Node = Annotated[DiscreteNode | ContinuousNode, Field(discriminator="kind")]
+class ProductNode(_NodeBase):
+    """All of ``children`` act at once (each with its own head); the node itself has no head and chooses nothing.
+
+    Its env space is ``Tuple`` of the children's spaces in order (``space: tuple``) or ``Dict`` keyed by the
+    children's keys (``space: dict``).
+    """
+
+    kind: Literal["product"]
+    children: dict[str, Node] = Field(min_length=1, description="Ordered: the env's Tuple order.")
+    space: Literal["tuple", "dict", "multi_discrete", "multi_binary"] = Field(
+        "tuple",
+        description="The env space: a gymnasium Tuple or Dict of the children's spaces; MultiDiscrete (every "
+        "child a discrete leaf) or MultiBinary (every child a discrete leaf of two options).",
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _children_default_to_keys(cls, data: Any) -> Any:
+        return _names_default_to_keys(data, "children")
+
+    @model_validator(mode="after")
+    def _fits_its_space(self) -> ProductNode:
+        if self.conditioning is not None:
+            raise ValueError("a product node has no head to condition; set `conditioning` on its children")
+        binary = self.space == "multi_binary"
+        for key, child in self.children.items() if self.space.startswith("multi_") else ():
+            leaf = isinstance(child, DiscreteNode) and child.is_leaf
+            if not leaf or (binary and len(child.options) != 2):
+                raise ValueError(
+                    f"space {self.space!r} needs every child to be a discrete leaf{' of two options' if binary else ''}"
+                    f"; child {key!r} is not"
+                )
+        return self
+
+
+AnyNode = DiscreteNode | ContinuousNode | ProductNode
+Node = Annotated[AnyNode, Field(discriminator="kind")]
 DiscreteNode.model_rebuild()
+ProductNode.model_rebuild()
+
+
+def child_nodes(node: AnyNode) -> list[tuple[str, AnyNode | None]]:
+    """``(key, child)`` of a node in order: a discrete node's options (None where parameterless), a product
+    node's children, nothing for a continuous node."""
+    if isinstance(node, DiscreteNode):
+        return list(node.options.items())
+    if isinstance(node, ProductNode):
+        return list(node.children.items())
+    return []
 
 
 @dataclass(frozen=True)
@@ -119,12 +182,12 @@ class NodeInfo:
     """One node in traversal order, with its place in the tree."""
 
     index: int
-    node: DiscreteNode | ContinuousNode
+    node: AnyNode
     path: str  # e.g. "root.options.kick"
     parent: int | None  # index of the parent node, None for the root
-    option: int | None  # index of the option of the parent that leads here
+    option: int | None  # index of the parent's option (or, under a product node, child) that leads here
     depth: int
-    conditioned: bool  # whether the head also sees the parent's choice
+    condition: int | None  # the discrete node whose choice the head also sees (one-hot), None if unconditioned
 
     @property
     def name(self) -> str:
@@ -136,9 +199,21 @@ class NodeInfo:
         return self.node.kind
 
     @property
+    def conditioned(self) -> bool:
+        """Whether the head also sees a discrete node's choice."""
+        return self.condition is not None
+
+    @property
+    def has_head(self) -> bool:
+        """Discrete and continuous nodes have a head; a product node has none."""
+        return not isinstance(self.node, ProductNode)
+
+    @property
     def size(self) -> int:
-        """Number of options (discrete) or of parameters (continuous)."""
-        return len(self.node.options) if isinstance(self.node, DiscreteNode) else len(self.node.params)
+        """Number of options (discrete), of parameters (continuous) or of children (product)."""
+        if isinstance(self.node, ContinuousNode):
+            return len(self.node.params)
+        return len(child_nodes(self.node))
 
 
 class ActionTree(BaseModel):
@@ -167,6 +242,11 @@ class ActionTree(BaseModel):
                     "node names must be unique (set `name:` on one of them)"
                 )
             seen[info.name] = info.path
+            if info.node.conditioning == "parent" and info.condition is None:
+                raise ValueError(
+                    f"{info.path}: `conditioning: parent` needs a discrete node above {info.name!r} whose choice "
+                    "the head can see; there is none (only product nodes)"
+                )
         return self
 
     @cached_property
@@ -175,16 +255,20 @@ class ActionTree(BaseModel):
         out: list[NodeInfo] = []
         default = self.conditioning == "parent"
 
-        def visit(node: DiscreteNode | ContinuousNode, path: str, parent: int | None, option: int | None):
-            cond = parent is not None and (default if node.conditioning is None else node.conditioning == "parent")
-            info = NodeInfo(len(out), node, path, parent, option, 0 if parent is None else out[parent].depth + 1, cond)
+        def visit(node: AnyNode, path: str, parent: int | None, option: int | None, chooser: int | None):
+            wanted = (
+                default if node.conditioning is None else node.conditioning == "parent"
+            ) and node.kind != "product"
+            depth = 0 if parent is None else out[parent].depth + 1
+            info = NodeInfo(len(out), node, path, parent, option, depth, chooser if wanted else None)
             out.append(info)
-            if isinstance(node, DiscreteNode):
-                for i, (key, child) in enumerate(node.options.items()):
-                    if child is not None:
-                        visit(child, f"{path}.options.{key}", info.index, i)
+            field = "options" if isinstance(node, DiscreteNode) else "children"
+            for i, (key, child) in enumerate(child_nodes(node)):
+                if child is not None:  # a product node passes its own nearest discrete ancestor on
+                    visit(child, f"{path}.{field}.{key}", info.index, i,
+                          info.index if isinstance(node, DiscreteNode) else chooser)  # fmt: skip
 
-        visit(self.root, "root", None, None)
+        visit(self.root, "root", None, None, None)
         return out
 
     @cached_property
@@ -197,13 +281,20 @@ class ActionTree(BaseModel):
         """Number of levels (a single node has depth 1)."""
         return 1 + max(info.depth for info in self.nodes)
 
+    @cached_property
+    def head_nodes(self) -> list[NodeInfo]:
+        """The nodes with a head (all but product nodes), in :attr:`nodes` order."""
+        return [info for info in self.nodes if info.has_head]
+
     def to_space(self) -> gym.Space:
-        """The canonical gymnasium space: nested OneOf, a Box per continuous node, Discrete leaves."""
+        """The canonical gymnasium space: nested OneOf, a Box per continuous node, Discrete leaves, and a
+        Tuple or Dict per product node."""
         return node_space(self.root)
 
     def to_graph(self) -> nx.DiGraph:
         """A networkx view: one graph node per tree node (kind, size, depth, params), edges labelled
-        with the option name; parameterless options appear as graph nodes of kind ``none``."""
+        with the option name (or a product node's child key); parameterless options appear as graph nodes of
+        kind ``none``."""
         graph = nx.DiGraph(name=self.name)
         for info in self.nodes:
             node = info.node
@@ -211,7 +302,7 @@ class ActionTree(BaseModel):
             if isinstance(node, ContinuousNode):
                 graph.nodes[info.name]["params"] = dict(node.params)
                 continue
-            for key, child in node.options.items():
+            for key, child in child_nodes(node):
                 if child is None and not node.is_leaf:
                     leaf_id = f"{info.name}.{key}"
                     graph.add_node(
@@ -240,17 +331,24 @@ class ActionTree(BaseModel):
 
 
 def _drop_default_names(node: dict[str, Any]) -> None:
-    for key, child in node.get("options", {}).items():
+    for key, child in {**node.get("options", {}), **node.get("children", {})}.items():
         if child is not None:
             if child.get("name") == key:
                 del child["name"]
             _drop_default_names(child)
 
 
-def node_space(node: DiscreteNode | ContinuousNode) -> gym.Space:
+def node_space(node: AnyNode) -> gym.Space:
     """The canonical gymnasium space of one node and its subtree."""
     if isinstance(node, ContinuousNode):
         return gym.spaces.Box(node.low, node.high, dtype=np.float32)
+    if isinstance(node, ProductNode):
+        parts = {key: node_space(child) for key, child in node.children.items()}
+        if node.space == "multi_discrete":
+            return gym.spaces.MultiDiscrete([part.n for part in parts.values()])
+        if node.space == "multi_binary":
+            return gym.spaces.MultiBinary(len(parts))
+        return gym.spaces.Dict(parts) if node.space == "dict" else gym.spaces.Tuple(list(parts.values()))
     if node.is_leaf:
         return gym.spaces.Discrete(len(node.options))
     return gym.spaces.OneOf(
@@ -258,7 +356,8 @@ def node_space(node: DiscreteNode | ContinuousNode) -> gym.Space:
     )
 
 
-_KINDS = ("discrete", "continuous")
+_KINDS = ("discrete", "continuous", "product")
+_EXPECTED_KINDS = "expected 'discrete', 'continuous' or 'product'"
 
 
 def _tree_location(loc: tuple[int | str, ...]) -> list[str]:
@@ -273,7 +372,7 @@ def _tree_location(loc: tuple[int | str, ...]) -> list[str]:
         if state == "tree_field" and part == "root":
             state = "tag"
         elif state in ("tag", "node_field"):
-            state = {"options": "option_key", "params": "param_key"}.get(str(part), "rest")
+            state = {"options": "option_key", "children": "option_key", "params": "param_key"}.get(str(part), "rest")
         elif state == "option_key":
             state = "tag"
         elif state == "param_key":
@@ -287,12 +386,12 @@ def _format_errors(error: ValidationError, source: str) -> TreeError:
         loc = _tree_location(e["loc"])
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "union_tag_invalid":
-            msg = f"unknown node kind {e['input'].get('kind')!r}; expected 'discrete' or 'continuous'"
+            msg = f"unknown node kind {e['input'].get('kind')!r}; {_EXPECTED_KINDS}"
         elif e["type"] == "union_tag_not_found":
-            msg = "missing 'kind'; expected 'discrete' or 'continuous'"
+            msg = f"missing 'kind'; {_EXPECTED_KINDS}"
         elif e["type"] == "extra_forbidden":
             msg = f"unknown key {loc[-1]!r}"
-        elif e["type"] == "too_short" and loc[-1] in ("options", "params"):
+        elif e["type"] == "too_short" and loc[-1] in ("options", "params", "children"):
             msg = f"{loc[-1]} must not be empty"
         elif len(loc) >= 3 and loc[-3] == "params":  # an item of a [low, high] pair
             loc, msg = loc[:-1], "expected [low, high]: a list of two finite numbers"

@@ -123,7 +123,7 @@ def test_mismatch_names_the_node_and_both_shapes():
         make_codec(THREE, TUPLE_SPACE)
     with pytest.raises(TreeSpaceMismatch, match="concatenated in option order"):
         make_codec(MOVING, spaces.Tuple((spaces.Discrete(3), spaces.Box(-1, 1, (3,), np.float32))))
-    with pytest.raises(TreeSpaceMismatch, match="no known convention"):
+    with pytest.raises(TreeSpaceMismatch, match=r"node 'action' .* the env has MultiBinary\(3\)"):
         make_codec(MOVING, spaces.MultiBinary(3))
 
 
@@ -134,8 +134,7 @@ def test_inferred_trees_fit_their_spaces():
         assert codec.space_for(tree) == space
     tree = infer_tree(THREE.to_space())
     assert [n.name for n in tree.nodes] == ["action", "action_0", "action_0_0", "action_0_1", "action_2"]
-    with pytest.raises(TreeSpaceMismatch, match="ambiguous; pass a tree"):
-        infer_tree(CONCAT_SPACE)
+    assert infer_tree(CONCAT_SPACE).root.kind == "product"  # a plain Tuple: the discrete choice and all parameters
     with pytest.raises(TreeSpaceMismatch, match="finite"):
         infer_tree(spaces.Box(-np.inf, np.inf, (2,)))
 

@@ -48,12 +48,15 @@ def two_level_options(tree: ActionTree, algo: str) -> list[int | None]:
     """
     expected = "a discrete root whose options are continuous nodes or null"
     if not isinstance(tree.root, DiscreteNode):
-        raise ValueError(f"{algo} needs a two-level tree ({expected}); the root of tree {tree.name!r} is continuous")
+        raise ValueError(
+            f"{algo} needs a two-level tree ({expected}); the root of tree {tree.name!r} is a {tree.root.kind} "
+            "node: use algo='hppo' for such trees"
+        )
     for key, child in tree.root.options.items():
-        if isinstance(child, DiscreteNode):
+        if child is not None and not isinstance(child, ContinuousNode):
             raise ValueError(
-                f"{algo} needs a two-level tree ({expected}); tree {tree.name!r} has a discrete node "
-                f"{child.name!r} at root.options.{key} (depth {tree.depth}): use algo='hppo' for deeper trees"
+                f"{algo} needs a two-level tree ({expected}); tree {tree.name!r} has a {child.kind} node "
+                f"{child.name!r} at root.options.{key} (depth {tree.depth}): use algo='hppo' for such trees"
             )
     return Layout(tree).children[0]
 
