@@ -1,0 +1,65 @@
+"""Success rates of each bundled env's scripted heuristic and of a uniformly random policy.
+
+    python benchmarks/success_rates.py                 # 200 episodes per env and policy
+    python benchmarks/success_rates.py --episodes 2000 --ids hierac_envs/Moving-v0
+
+Each env is built with ``gymnasium.make``; episode ``i`` starts from ``reset(seed=i)``, and the random policy
+draws ``action_space.sample()`` from a space seeded once with 0 (masks ignored). An episode is a win when its
+last step reports ``info["success"]``. The heuristics live in the env modules.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import hierac_envs  # noqa: F401  (registers the ids)
+from hierac_envs.catching_point import heuristic as catching_point
+from hierac_envs.chase_attack import heuristic as chase_attack
+from hierac_envs.football import heuristic as half_field_football
+from hierac_envs.football import heuristic_3level as football_3level
+from hierac_envs.moving import heuristic as moving
+
+Policy = Callable[[gym.Env, np.ndarray], object]
+HEURISTICS: dict[str, Policy] = {
+    "hierac_envs/CatchingPoint-v0": catching_point,
+    "hierac_envs/Moving-v0": moving,
+    "hierac_envs/ChaseAttack-v0": chase_attack,
+    "hierac_envs/HalfFieldFootball-v0": half_field_football,
+    "hierac_envs/Football3Level-v0": football_3level,
+}
+
+
+def success_rate(env_id: str, policy: Policy | None, episodes: int) -> float:
+    """Fraction of ``episodes`` won by ``policy(unwrapped env, obs)``, or by random actions when None."""
+    env = gym.make(env_id)
+    env.action_space.seed(0)
+    wins = 0
+    for seed in range(episodes):
+        obs, info = env.reset(seed=seed)
+        terminated = truncated = False
+        while not (terminated or truncated):
+            action = env.action_space.sample() if policy is None else policy(env.unwrapped, obs)
+            obs, _, terminated, truncated, info = env.step(action)
+        wins += bool(info["success"])
+    env.close()
+    return wins / episodes
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=200, help="episodes per env and policy (default 200)")
+    parser.add_argument("--ids", nargs="*", default=list(HEURISTICS), help="env ids (default: every bundled one)")
+    args = parser.parse_args()
+    print(f"| id | heuristic wins | random wins |  ({args.episodes} episodes each)\n|---|---|---|")
+    for env_id in args.ids:
+        heuristic = success_rate(env_id, HEURISTICS[env_id], args.episodes)
+        random = success_rate(env_id, None, args.episodes)
+        print(f"| `{env_id}` | {heuristic:.1%} | {random:.1%} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
