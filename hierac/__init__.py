@@ -1,12 +1,13 @@
 """hierac: hybrid actor-critic RL (H-PPO) for parameterized and hierarchical action spaces.
 
 import hierac
-tree = hierac.load_tree("action_trees/moving.yaml")
+tree = hierac.load_tree("moving")  # a bundled tree; or a YAML path, YAML text or a dict
 agent = hierac.train(tree, "hierac_envs/Moving-v0", total_steps=200_000, seed=0)
 print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
 """
 
 from hierac.agent import AGENTS, Agent, BaseAgent, load_agent, register_agent
+from hierac.bundled import bundled_trees
 from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
 from hierac.heads import HEADS, Head, register_head
 from hierac.hppo import compute_gae
@@ -37,6 +38,7 @@ __all__ = [
     "Trainer",
     "TreeError",
     "TreeSpaceMismatch",
+    "bundled_trees",
     "compute_gae",
     "infer_tree",
     "load_agent",

@@ -1,10 +1,10 @@
 """The ``hierac`` command line, a thin layer over the Python API.
 
-    hierac train action_trees/moving.yaml hierac_envs/Moving-v0 --steps 200000
+    hierac train moving hierac_envs/Moving-v0 --steps 200000
     hierac train --resume runs/moving_Moving_seed0
     hierac eval runs/moving_Moving_seed0
     hierac render runs/moving_Moving_seed0 --out episode.gif
-    hierac tree action_trees/football_3level.yaml --png tree.png
+    hierac tree football_3level --png tree.png
     hierac plot runs/moving_Moving_seed0 runs/moving_Moving_seed1 --out curves.png
     hierac table ...
 
@@ -29,6 +29,7 @@ import yaml
 import hierac
 import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
 from hierac.baselines import BASELINES
+from hierac.bundled import bundled_tree_name, bundled_trees
 from hierac.plot import MissingDependency
 from hierac.runs import AGENT, CHECKPOINT, RunFolder
 from hierac.vector import NonFiniteError, observation_size
@@ -88,10 +89,13 @@ def _short_env_name(env_id: str) -> str:
     return name.rsplit("-v", 1)[0] if "-v" in name else name
 
 
-def _load_tree(path: str | Path) -> hierac.ActionTree:
-    if not Path(path).is_file():
-        raise FileNotFoundError(f"action tree file not found: {path}")
-    return hierac.load_tree(Path(path))
+def _load_tree(given: str | Path) -> hierac.ActionTree:
+    """A tree from a YAML file, or a bundled tree by name or env id (``moving``, ``hierac_envs/Moving-v0``)."""
+    if Path(given).is_file():
+        return hierac.load_tree(Path(given))
+    if bundled_tree_name(str(given)) is None:
+        raise FileNotFoundError(f"action tree file not found: {given} (bundled trees: {', '.join(bundled_trees())})")
+    return hierac.load_tree(str(given))
 
 
 def _check_env(env_id: str, tree: hierac.ActionTree | None) -> None:
@@ -198,7 +202,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.resume is not None:
         return _resume(args)
     if args.tree is None or args.env is None:
-        raise UsageError("train needs TREE and ENV, e.g. `hierac train action_trees/moving.yaml hierac_envs/Moving-v0`")
+        raise UsageError("train needs TREE and ENV, e.g. `hierac train moving hierac_envs/Moving-v0`")
     tree = None if args.tree == "auto" else _load_tree(args.tree)
     if args.algo != "hppo" and args.algo not in BASELINES:
         known = ["hppo", *sorted(BASELINES)]
@@ -320,8 +324,9 @@ def cmd_table(argv: Sequence[str]) -> int:
 
 TRAIN_EPILOG = """\
 examples:
-  hierac train action_trees/moving.yaml hierac_envs/Moving-v0 --steps 200000 --seed 0
-  hierac train action_trees/football_3level.yaml hierac_envs/Football3Level-v0 --config cfg.yaml --envs 16
+  hierac train moving hierac_envs/Moving-v0 --steps 200000 --seed 0      (moving: a bundled tree)
+  hierac train my_trees/moving.yaml hierac_envs/Moving-v0                (a tree file)
+  hierac train football_3level hierac_envs/Football3Level-v0 --config cfg.yaml --envs 16
   hierac train auto CartPole-v1 --steps 50000 --out runs/cartpole
   hierac train --resume runs/moving_Moving_seed0            (after Ctrl-C or a crash)
   hierac train --resume runs/moving_Moving_seed0 --steps 400000   (train it longer)
@@ -342,8 +347,9 @@ examples:
 
 TREE_EPILOG = """\
 examples:
-  hierac tree action_trees/moving.yaml
-  hierac tree action_trees/football_3level.yaml --png football_3level.png"""
+  hierac tree moving
+  hierac tree hierac_envs/Football3Level-v0 --png football_3level.png   (the env's bundled tree)
+  hierac tree my_trees/moving.yaml"""
 
 PLOT_EPILOG = """\
 examples:
@@ -368,11 +374,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"hierac {hierac.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
     fmt = {"formatter_class": argparse.RawDescriptionHelpFormatter}
+    bundled = ", ".join(bundled_trees())
 
     p = sub.add_parser("train", help="train an agent into a run folder", epilog=TRAIN_EPILOG, **fmt,
                        description="Train H-PPO (or a baseline) on ENV with action tree TREE.")  # fmt: skip
-    p.add_argument("tree", metavar="TREE", nargs="?", help="action tree YAML file, or 'auto' to infer one from "
-                   "the env's action space (optional with --resume: the run's tree)")  # fmt: skip
+    p.add_argument("tree", metavar="TREE", nargs="?", help=f"action tree YAML file, a bundled tree ({bundled}), "
+                   "or 'auto' to infer one from the env's action space (optional with --resume: the run's "
+                   "tree)")  # fmt: skip
     p.add_argument("env", metavar="ENV", nargs="?", help="gymnasium env id: hierac_envs/<Name>-v0, any registered "
                    "id, or module:Env-v0 to import module first (optional with --resume: the run's env)")  # fmt: skip
     p.add_argument("--steps", type=_positive_int, metavar="N", help=f"env steps to train for, rounded up to whole "
@@ -409,7 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("tree", help="print an action tree, optionally draw it", epilog=TREE_EPILOG, **fmt,
                        description="Check an action tree file, print it with kinds and bounds.")  # fmt: skip
-    p.add_argument("file", metavar="FILE", help="action tree YAML file")
+    p.add_argument("file", metavar="FILE", help=f"action tree YAML file, or a bundled tree ({bundled})")
     p.add_argument("--png", metavar="OUT", help="also draw the tree to this PNG (needs matplotlib)")
     p.set_defaults(handler=cmd_tree)
 

@@ -35,7 +35,6 @@ from hierac.tree import ActionTree, load_tree
 
 ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")
 LABELS = {"hppo": "H-PPO", "pdqn": "P-DQN", "mpdqn": "MP-DQN", "paddpg": "PA-DDPG", "dqn": "DQN"}
-TREES = Path(__file__).resolve().parents[1] / "action_trees"
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,7 @@ class Task:
     """One task of the table: env, tree, budget, H-PPO settings and the paper's success rates (%)."""
 
     env: str
-    tree: str  # file in action_trees/
+    tree: str  # a bundled tree (hierac.bundled_trees())
     steps: int  # env steps per cell in the full table
     hppo: dict[str, Any] = field(default_factory=dict)  # HPPOConfig fields
     paper: dict[str, float] = field(default_factory=dict)
@@ -51,7 +50,7 @@ class Task:
     stop_at_success: float | None = None  # stop a cell early at this training success rate (H-PPO only)
 
     def load_tree(self) -> ActionTree:
-        tree = load_tree(TREES / self.tree)
+        tree = load_tree(self.tree)
         if self.conditioning == tree.conditioning:
             return tree
         return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
@@ -70,13 +69,13 @@ HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # wit
 BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
 TASKS: dict[str, Task] = {
-    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point.yaml", 1_000_000, CATCH_CHASE_HPPO,
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000, CATCH_CHASE_HPPO,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING_HPPO,
+    "moving": Task("hierac_envs/Moving-v0", "moving", 1_500_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
-    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack.yaml", 1_000_000, CHASE_HPPO,
+    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack", 1_000_000, CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 3_000_000,
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football", 3_000_000,
                                 HALF_FIELD_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 

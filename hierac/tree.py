@@ -43,6 +43,8 @@ import numpy as np
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from hierac.bundled import bundled_tree_name, bundled_tree_text, bundled_trees
+
 Conditioning = Literal["none", "parent"]
 
 
@@ -404,7 +406,9 @@ def _format_errors(error: ValidationError, source: str) -> TreeError:
 
 
 def load_tree(source: ActionTree | dict[str, Any] | str | Path) -> ActionTree:
-    """Load an action tree from an :class:`ActionTree`, a dict, YAML text, or a path to a YAML file.
+    """Load an action tree from an :class:`ActionTree`, a dict, YAML text, a path to a YAML file, or the name
+    (or env id) of a bundled tree: ``load_tree("moving")``, ``load_tree("hierac_envs/Moving-v0")``; see
+    :func:`hierac.bundled_trees`.
 
     Raises:
         TreeError: the tree is malformed; the message names each offending path and what was expected.
@@ -418,8 +422,10 @@ def load_tree(source: ActionTree | dict[str, Any] | str | Path) -> ActionTree:
     ):
         path = Path(source)
         if not path.is_file():
-            raise FileNotFoundError(f"action tree file not found: {path}")
+            raise FileNotFoundError(f"action tree file not found: {path} (bundled trees: {', '.join(bundled_trees())})")
         source, origin = path.read_text(), str(path)
+    elif isinstance(source, str) and "\n" not in source and (name := bundled_tree_name(source)) is not None:
+        source, origin = bundled_tree_text(name), f"bundled tree {name!r}"
     if isinstance(source, str):
         origin = origin if origin != "dict" else "YAML text"
         try:
@@ -428,7 +434,8 @@ def load_tree(source: ActionTree | dict[str, Any] | str | Path) -> ActionTree:
             raise TreeError(f"invalid action tree ({origin}): not valid YAML: {exc}") from None
     if not isinstance(source, dict):
         raise TreeError(
-            f"invalid action tree ({origin}): expected a mapping with 'name' and 'root', got {type(source).__name__}"
+            f"invalid action tree ({origin}): expected a mapping with 'name' and 'root', a path to a .yaml file, "
+            f"or the name of a bundled tree ({', '.join(bundled_trees())}); got {type(source).__name__}"
         )
     try:
         return ActionTree.model_validate(source)
