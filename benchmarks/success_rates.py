@@ -33,20 +33,24 @@ HEURISTICS: dict[str, Policy] = {
 }
 
 
-def success_rate(env_id: str, policy: Policy | None, episodes: int) -> float:
-    """Fraction of ``episodes`` won by ``policy(unwrapped env, obs)``, or by random actions when None."""
+def play(env_id: str, policy: Policy | None, episodes: int) -> tuple[float, list[int]]:
+    """The fraction of ``episodes`` won by ``policy(unwrapped env, obs)`` (random actions when None) and the
+    length of each episode."""
     env = gym.make(env_id)
     env.action_space.seed(0)
-    wins = 0
+    wins, lengths = 0, []
     for seed in range(episodes):
         obs, info = env.reset(seed=seed)
         terminated = truncated = False
+        steps = 0
         while not (terminated or truncated):
             action = env.action_space.sample() if policy is None else policy(env.unwrapped, obs)
             obs, _, terminated, truncated, info = env.step(action)
+            steps += 1
         wins += bool(info["success"])
+        lengths.append(steps)
     env.close()
-    return wins / episodes
+    return wins / episodes, lengths
 
 
 def main() -> None:
@@ -54,11 +58,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200, help="episodes per env and policy (default 200)")
     parser.add_argument("--ids", nargs="*", default=list(HEURISTICS), help="env ids (default: every bundled one)")
     args = parser.parse_args()
-    print(f"| id | heuristic wins | random wins |  ({args.episodes} episodes each)\n|---|---|---|")
+    print(f"| id | heuristic wins | its episode steps, mean / max | random wins |  ({args.episodes} episodes each)")
+    print("|---|---|---|---|")
     for env_id in args.ids:
-        heuristic = success_rate(env_id, HEURISTICS[env_id], args.episodes)
-        random = success_rate(env_id, None, args.episodes)
-        print(f"| `{env_id}` | {heuristic:.1%} | {random:.1%} |", flush=True)
+        heuristic, lengths = play(env_id, HEURISTICS[env_id], args.episodes)
+        random, _ = play(env_id, None, args.episodes)
+        print(f"| `{env_id}` | {heuristic:.1%} | {np.mean(lengths):.1f} / {max(lengths)} | {random:.2%} |", flush=True)
 
 
 if __name__ == "__main__":

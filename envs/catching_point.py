@@ -96,8 +96,9 @@ class CatchingPointEnv(CanvasRenderMixin, gym.Env):
     ``info`` holds ``success`` (bool), ``attempts_left`` (int) and ``distance`` (float).
 
     Measured over 200 seeded episodes (``reset(seed=0..199)``, ``action_space.seed(0)``) through
-    ``gymnasium.make``: :func:`heuristic` wins 100.0% (12.9 steps on average, 23 at most); a uniformly random
-    policy (``action_space.sample()``) wins 0.0% (0.15% over 2000 episodes).
+    ``gymnasium.make`` by ``python benchmarks/success_rates.py`` (``--episodes 2000`` for 2000):
+    :func:`heuristic` wins 100.0% (12.9 steps on average, 23 at most); a uniformly random policy
+    (``action_space.sample()``) wins 0.0% (0.15% over 2000 episodes).
 
     ## Version History
 

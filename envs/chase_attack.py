@@ -107,8 +107,9 @@ class ChaseAttackEnv(CanvasRenderMixin, gym.Env):
     ``distance`` (float).
 
     Measured over 200 seeded episodes (``reset(seed=0..199)``, ``action_space.seed(0)``) through
-    ``gymnasium.make``: :func:`heuristic` wins 100.0% (95 steps on average, 123 at most); a uniformly random
-    policy (``action_space.sample()``) wins 0.0% (also 0.0% over 2000 episodes).
+    ``gymnasium.make`` by ``python benchmarks/success_rates.py`` (``--episodes 2000`` for 2000):
+    :func:`heuristic` wins 100.0% (95 steps on average, 123 at most); a uniformly random policy
+    (``action_space.sample()``) wins 0.0% (also 0.0% over 2000 episodes).
 
     ## Version History
 

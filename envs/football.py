@@ -406,9 +406,10 @@ class HalfFieldFootballEnv(_FootballEnv):
     ``reset(options=...)`` may place the bodies (for tests and curricula): ``player_xy`` and ``ball_xy``
     (m), ``heading_deg``, ``ball_velocity`` (m/step); whatever is not given is drawn as usual.
 
-    Measured over 200 seeded episodes (``reset(seed=i)``, ``action_space.seed(i)``, i = 0..199) through
-    ``gymnasium.make``: :func:`heuristic` wins 100.0% (mean episode 45.6 steps); a uniformly random policy
-    (``action_space.sample()``) wins 0.5% (almost every random episode ends untouched at step 100).
+    Measured over 200 seeded episodes (``reset(seed=0..199)``, ``action_space.seed(0)``) through
+    ``gymnasium.make`` by ``python benchmarks/success_rates.py``: :func:`heuristic` wins 100.0% (mean episode
+    45.6 steps); a uniformly random policy (``action_space.sample()``) wins 0.0% (almost every random episode
+    ends untouched at step 100).
 
     ## Version History
 
@@ -491,9 +492,9 @@ class Football3LevelEnv(_FootballEnv):
     ``gymnasium.make("hierac_envs/Football3Level-v0", render_mode=None)``, as
     :class:`HalfFieldFootballEnv`. ``info`` holds ``success`` (bool) and ``action_masks``.
 
-    Measured over 200 seeded episodes (``reset(seed=i)``, ``action_space.seed(i)``, i = 0..199) through
-    ``gymnasium.make``: :func:`heuristic_3level` wins 100.0% (mean episode 45.6 steps); a uniformly random
-    policy (``action_space.sample()``, ignoring the mask) wins 0.0%.
+    Measured over 200 seeded episodes (``reset(seed=0..199)``, ``action_space.seed(0)``) through
+    ``gymnasium.make`` by ``python benchmarks/success_rates.py``: :func:`heuristic_3level` wins 100.0% (mean
+    episode 45.6 steps); a uniformly random policy (``action_space.sample()``, ignoring the mask) wins 1.5%.
 
     ## Version History
 

@@ -110,9 +110,10 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
     ``info`` holds ``success`` (bool), ``distance`` (float) and ``speed`` (float).
 
     Measured over 200 seeded episodes (``reset(seed=0..199)``, ``action_space.seed(0)``) through
-    ``gymnasium.make``: :func:`heuristic` wins 100.0% (74 steps on average, 129 at most); a uniformly random
-    policy (``action_space.sample()``) wins 1.5% (0.75% over 2000 episodes,
-    every one of them an episode that starts in the target area).
+    ``gymnasium.make`` by ``python benchmarks/success_rates.py`` (``--episodes 2000`` for 2000):
+    :func:`heuristic` wins 100.0% (74 steps on average, 129 at most); a uniformly random policy
+    (``action_space.sample()``) wins 1.5% (0.75% over 2000 episodes, every one of them an episode that starts in
+    the target area).
 
     ## Version History
 
