@@ -27,6 +27,7 @@ ENV_IDS = (
     "hierac_envs/ChaseAttack-v0",
     "hierac_envs/HalfFieldFootball-v0",
     "hierac_envs/Football3Level-v0",
+    "hierac_envs/Platform-v0",
 )
 N_PRESAMPLED = 4096  # distinct actions, cycled through
 

@@ -1,4 +1,6 @@
-"""hierac_envs: the paper's tasks as plain gymnasium environments (no dependency on hierac).
+"""hierac_envs: the paper's tasks and the field's standard benchmarks as plain gymnasium environments.
+
+No dependency on hierac.
 
 Importing this package registers every task under the ``hierac_envs`` namespace::
 
@@ -17,6 +19,7 @@ _TASKS = [
     ("ChaseAttack-v0", "hierac_envs.chase_attack:ChaseAttackEnv", 200),
     ("HalfFieldFootball-v0", "hierac_envs.football:HalfFieldFootballEnv", 500),
     ("Football3Level-v0", "hierac_envs.football:Football3LevelEnv", 500),
+    ("Platform-v0", "hierac_envs.platform:PlatformEnv", 200),
 ]
 
 for _name, _entry_point, _max_steps in _TASKS:

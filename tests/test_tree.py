@@ -26,7 +26,7 @@ root:
 
 
 def test_every_bundled_tree_loads_and_round_trips_through_yaml(tmp_path):
-    assert len(TREES) == 5
+    assert len(TREES) >= 5  # the paper's tasks, then the benchmarks
     for path in TREES:
         tree = load_tree(path)
         assert load_tree(tree.to_yaml()) == tree

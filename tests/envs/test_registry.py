@@ -33,6 +33,7 @@ TASKS = [
     ("hierac_envs/ChaseAttack-v0", "hierac_envs.chase_attack", "chase_attack.yaml"),
     ("hierac_envs/HalfFieldFootball-v0", "hierac_envs.football", "half_field_football.yaml"),
     ("hierac_envs/Football3Level-v0", "hierac_envs.football", "football_3level.yaml"),
+    ("hierac_envs/Platform-v0", "hierac_envs.platform", "platform.yaml"),
 ]
 
 
@@ -139,11 +140,12 @@ def test_make_vec_steps(env_id: str, mode: str) -> None:
     try:
         envs.action_space.seed(0)
         obs, infos = envs.reset(seed=0)
-        assert obs.shape == (2, *envs.single_observation_space.shape)
+        assert envs.observation_space.contains(obs)
         assert "success" in infos
         for _ in range(5):
             obs, rewards, terminated, truncated, infos = envs.step(envs.action_space.sample())
-            assert obs.shape[0] == rewards.shape[0] == terminated.shape[0] == truncated.shape[0] == 2
+            assert envs.observation_space.contains(obs)
+            assert rewards.shape[0] == terminated.shape[0] == truncated.shape[0] == 2
             assert "success" in infos
     finally:
         envs.close()
