@@ -28,6 +28,8 @@ ENV_IDS = (
     "hierac_envs/HalfFieldFootball-v0",
     "hierac_envs/Football3Level-v0",
     "hierac_envs/Platform-v0",
+    "hierac_envs/Goal-v0",
+    "hierac_envs/HardGoal-v0",
 )
 N_PRESAMPLED = 4096  # distinct actions, cycled through
 

@@ -20,6 +20,8 @@ _TASKS = [
     ("HalfFieldFootball-v0", "hierac_envs.football:HalfFieldFootballEnv", 500),
     ("Football3Level-v0", "hierac_envs.football:Football3LevelEnv", 500),
     ("Platform-v0", "hierac_envs.platform:PlatformEnv", 200),
+    ("Goal-v0", "hierac_envs.goal:GoalEnv", 100),
+    ("HardGoal-v0", "hierac_envs.goal:HardGoalEnv", 100),
 ]
 
 for _name, _entry_point, _max_steps in _TASKS:

@@ -3,7 +3,8 @@
 A fixture (``tests/envs/fixtures/<task>.npz``) holds runs ``run<k>_<field>``, one row per reset or step:
 ``reset`` (bool: the row is a reset, else a step), ``index`` (the option, -1 on resets), ``param`` (the
 chosen option's parameters, zero-padded), ``obs`` (the original's observation, or its state vector where the
-observation is a ``(state, frames)`` tuple), ``frames`` (that frame counter, where there is one), ``reward``,
+observation is a ``(state, frames)`` tuple), ``frames`` (that frame counter, where there is one: the env
+reports it in ``info["frames"]`` and at most ``n - 1`` of its ``Discrete(n)`` in the observation), ``reward``,
 ``terminal`` and ``seed`` (the run's seed, used on its first reset).
 """
 
@@ -48,16 +49,18 @@ def replay(
     for t, is_reset in enumerate(run["reset"]):
         where = f"row {t}"
         if is_reset:
-            obs, _ = env.reset(seed=int(run["seed"]) if t == 0 else None)
+            obs, info = env.reset(seed=int(run["seed"]) if t == 0 else None)
             if after_reset is not None:
                 after_reset(env)
                 obs = env.unwrapped._observation()
             reward, terminated = 0.0, False
         else:
-            obs, reward, terminated, _, _ = env.step(action(int(run["index"][t]), run["param"][t]))
+            obs, reward, terminated, _, info = env.step(action(int(run["index"][t]), run["param"][t]))
         if "frames" in run:
             obs, frames = obs
-            assert frames == run["frames"][t], f"{where}: frames {frames}, original {run['frames'][t]}"
+            expected = int(run["frames"][t])
+            assert info["frames"] == expected, f"{where}: frames {info['frames']}, original {expected}"
+            assert frames == min(expected, env.observation_space[1].n - 1), f"{where}: observed frames {frames}"
         np.testing.assert_allclose(obs, run["obs"][t], rtol=0, atol=ATOL, err_msg=where)
         assert abs(reward - run["reward"][t]) <= ATOL, f"{where}: reward {reward}, original {run['reward'][t]}"
         assert terminated == bool(run["terminal"][t]), f"{where}: terminated {terminated}, original"

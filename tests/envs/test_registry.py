@@ -34,6 +34,8 @@ TASKS = [
     ("hierac_envs/HalfFieldFootball-v0", "hierac_envs.football", "half_field_football.yaml"),
     ("hierac_envs/Football3Level-v0", "hierac_envs.football", "football_3level.yaml"),
     ("hierac_envs/Platform-v0", "hierac_envs.platform", "platform.yaml"),
+    ("hierac_envs/Goal-v0", "hierac_envs.goal", "goal.yaml"),
+    ("hierac_envs/HardGoal-v0", "hierac_envs.goal", "hard_goal.yaml"),
 ]
 
 
