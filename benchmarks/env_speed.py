@@ -30,6 +30,8 @@ ENV_IDS = (
     "hierac_envs/Platform-v0",
     "hierac_envs/Goal-v0",
     "hierac_envs/HardGoal-v0",
+    "hierac_envs/HardMove-v0",
+    "hierac_envs/HardMove10-v0",
 )
 N_PRESAMPLED = 4096  # distinct actions, cycled through
 

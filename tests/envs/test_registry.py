@@ -36,6 +36,8 @@ TASKS = [
     ("hierac_envs/Platform-v0", "hierac_envs.platform", "platform.yaml"),
     ("hierac_envs/Goal-v0", "hierac_envs.goal", "goal.yaml"),
     ("hierac_envs/HardGoal-v0", "hierac_envs.goal", "hard_goal.yaml"),
+    ("hierac_envs/HardMove-v0", "hierac_envs.hard_move", "hard_move_4.yaml"),
+    ("hierac_envs/HardMove10-v0", "hierac_envs.hard_move", "hard_move_10.yaml"),
 ]
 
 
