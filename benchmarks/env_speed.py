@@ -32,6 +32,7 @@ ENV_IDS = (
     "hierac_envs/HardGoal-v0",
     "hierac_envs/HardMove-v0",
     "hierac_envs/HardMove10-v0",
+    "hierac_envs/HardMoveFactored10-v0",
 )
 N_PRESAMPLED = 4096  # distinct actions, cycled through
 

@@ -23,17 +23,19 @@ _TASKS = [
     ("Goal-v0", "hierac_envs.goal:GoalEnv", 100),
     ("HardGoal-v0", "hierac_envs.goal:HardGoalEnv", 100),
     ("HardMove-v0", "hierac_envs.hard_move:HardMoveEnv", 30),
+    ("HardMoveFactored-v0", "hierac_envs.hard_move:HardMoveFactoredEnv", 30),
 ]
 
 for _name, _entry_point, _max_steps in _TASKS:
     register(id=f"hierac_envs/{_name}", entry_point=_entry_point, max_episode_steps=_max_steps)
-# Hard Move with the other actuator counts the papers report on (HardMove-v0 has n = 4)
+# Hard Move with the other actuator counts the papers report on (HardMove-v0 has n = 4), flat and factored
 for _n in (6, 8, 10):
-    register(
-        id=f"hierac_envs/HardMove{_n}-v0",
-        entry_point="hierac_envs.hard_move:HardMoveEnv",
-        max_episode_steps=30,
-        kwargs={"n_actuators": _n},
-    )
+    for _kind in ("", "Factored"):
+        register(
+            id=f"hierac_envs/HardMove{_kind}{_n}-v0",
+            entry_point=f"hierac_envs.hard_move:HardMove{_kind}Env",
+            max_episode_steps=30,
+            kwargs={"n_actuators": _n},
+        )
 
 __all__: list[str] = []

@@ -58,12 +58,18 @@ def option_name(index: int, n_actuators: int) -> str:
     return "on_" + format(index, f"0{n_actuators}b")
 
 
+def tree_name(n_actuators: int, factored: bool = False) -> str:
+    """The bundled tree of an actuator count: ``hard_move`` (n = 4), ``hard_move_6``, ``hard_move_factored``, ..."""
+    name = "hard_move_factored" if factored else "hard_move"
+    return name if n_actuators == N_ACTUATORS else f"{name}_{n_actuators}"
+
+
 def flat_tree_yaml(n_actuators: int) -> str:
     """The YAML of the flat tree HyAR's agents act in: 2^n options, each with its own force in [-1, 1]."""
     lines = [
         f"# Hard Move, n = {n_actuators} (HyAR, Li et al. 2022): one option per on/off combination of the",
         "# actuators, each with its own force (hierac_envs.hard_move); written by flat_tree_yaml.",
-        f"name: hard_move_{n_actuators}",
+        f"name: {tree_name(n_actuators)}",
         "root:",
         "  kind: discrete",
         "  name: action",
@@ -71,6 +77,29 @@ def flat_tree_yaml(n_actuators: int) -> str:
     ]
     for index in range(2**n_actuators):
         lines.append(f"    {option_name(index, n_actuators)}: {{kind: continuous, params: {{force: [-1.0, 1.0]}}}}")
+    return "\n".join(lines) + "\n"
+
+
+def factored_tree_yaml(n_actuators: int) -> str:
+    """The YAML of the factored tree: a product node, per actuator a choice of idle (off) or push (on, a force).
+
+    The options are not named off/on, which YAML 1.1 reads as booleans.
+    """
+    lines = [
+        f"# Hard Move, n = {n_actuators}, factored: every actuator at once switches off, or on with its own",
+        "# force (hierac_envs.hard_move.HardMoveFactoredEnv); written by factored_tree_yaml.",
+        f"name: {tree_name(n_actuators, factored=True)}",
+        "root:",
+        "  kind: product",
+        "  name: actuators",
+        "  children:",
+    ]
+    for i in range(n_actuators):
+        lines.append(f"    actuator_{i}:")
+        lines.append("      kind: discrete")
+        lines.append(f"      name: actuator_{i}")
+        push = f"{{kind: continuous, name: force_{i}, params: {{force: [-1.0, 1.0]}}}}"
+        lines.append(f"      options: {{idle: null, push: {push}}}")
     return "\n".join(lines) + "\n"
 
 
@@ -87,7 +116,7 @@ class HardMoveEnv(CanvasRenderMixin, gym.Env):
 
     ## Action Space
 
-    The ``OneOf`` of ``action_trees/hard_move_<n>.yaml``: ``(option, [force])`` with option in
+    The ``OneOf`` of ``action_trees/hard_move.yaml`` (n = 4; ``hard_move_<n>.yaml``): ``(option, [force])``, option in
     ``0 .. 2^n - 1`` (its bits, most significant first, switch actuators 0 .. n-1 on) and force in [-1, 1].
     The push is ``2·force·motion[option]`` (:func:`motions`: the sum of the directions switched on, scaled so
     that the largest combination has norm 1); ``force < 0`` pushes the other way, as in HyAR. The force is
@@ -164,16 +193,8 @@ class HardMoveEnv(CanvasRenderMixin, gym.Env):
             self.render()
         return self._observation(), self._info(False)
 
-    def step(self, action: tuple[int, np.ndarray]) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        index = int(action[0])
-        if not 0 <= index < len(self._motions):
-            raise ValueError(
-                f"HardMove-v0 (n_actuators={self.n_actuators}): option index must be in "
-                f"0..{len(self._motions) - 1}, got {action[0]!r}"
-            )
-        force = min(max(float(action[1][0]), -1.0), 1.0)
-        mx, my = self._motions[index]
-        fx, fy = mx * force * FORCE_SCALE, my * force * FORCE_SCALE
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        fx, fy = self._push(action)
         self._last_push = (fx, fy)
         # World.integrate_state: damp, then the force acts for one dt, then the position moves
         self._vx = self._vx * (1 - DAMPING) + (fx / MASS) * DT
@@ -187,6 +208,18 @@ class HardMoveEnv(CanvasRenderMixin, gym.Env):
         if self.render_mode == "human":
             self.render()
         return self._observation(), reward, success, False, self._info(success)
+
+    def _push(self, action: tuple[int, np.ndarray]) -> tuple[float, float]:
+        """The force of a flat action: HyAR's ``motion[option] * force * 2``."""
+        index = int(action[0])
+        if not 0 <= index < len(self._motions):
+            raise ValueError(
+                f"HardMove-v0 (n_actuators={self.n_actuators}): option index must be in "
+                f"0..{len(self._motions) - 1}, got {action[0]!r}"
+            )
+        force = min(max(float(action[1][0]), -1.0), 1.0)
+        mx, my = self._motions[index]
+        return mx * force * FORCE_SCALE, my * force * FORCE_SCALE
 
     def _observation(self) -> np.ndarray:
         return np.array([self._vx, self._vy, self._target_x - self._x, self._target_y - self._y], np.float32)
@@ -206,6 +239,62 @@ class HardMoveEnv(CanvasRenderMixin, gym.Env):
         canvas.text((16, 8), f"N={self.n_actuators}  PUSH ({fx:+.2f}, {fy:+.2f})", TEXT_RGB, scale=2)
         canvas.text((16, 28), f"V ({self._vx:+.2f}, {self._vy:+.2f})", TEXT_RGB, scale=2)
         return canvas.to_array()
+
+
+class HardMoveFactoredEnv(HardMoveEnv):
+    """Hard Move with a factored action: every actuator at once is idle or pushes with its own force.
+
+    ## Description
+
+    :class:`HardMoveEnv`'s world, rewards, observation and episode ends, with the action of the product node
+    of ``action_trees/hard_move_factored*.yaml`` instead of HyAR's 2^n options: n choices of two, a force
+    each. Pushing actuators i with forces f_i gives the force ``2·sum_i f_i·d_i / M``, d_i actuator i's
+    (rounded) direction and M the norm of the largest on/off combination (as in :func:`motions`), so that
+    equal forces give exactly HyAR's flat push and unequal ones reach what the flat action cannot.
+
+    ## Action Space
+
+    ``Tuple`` of n ``OneOf((Box(0,), Box([-1], [1])))``: per actuator ``(0, [])`` (idle) or ``(1, [force])``
+    (push, force clipped into [-1, 1]).
+
+    ## Arguments
+
+    ``gymnasium.make("hierac_envs/HardMoveFactored-v0", n_actuators=4, max_steps=30, render_mode=None)``;
+    ``HardMoveFactored6-v0``, ``8`` and ``10`` set n.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    def __init__(
+        self, n_actuators: int = N_ACTUATORS, max_steps: int = MAX_STEPS, render_mode: str | None = None
+    ) -> None:
+        super().__init__(n_actuators, max_steps, render_mode)
+        table = motions(n_actuators)
+        # row i of the flat table with only actuator i on (bit n - 1 - i): its direction over M
+        self._directions = [table[1 << (n_actuators - 1 - i)].tolist() for i in range(n_actuators)]
+        force = spaces.Box(low=np.array([-1.0], np.float32), high=np.array([1.0], np.float32), dtype=np.float32)
+        idle = spaces.Box(low=0.0, high=0.0, shape=(0,), dtype=np.float32)
+        self.action_space = spaces.Tuple(tuple(spaces.OneOf((idle, force)) for _ in range(n_actuators)))
+
+    def _push(self, action: Any) -> tuple[float, float]:
+        if len(action) != self.n_actuators:
+            raise ValueError(
+                f"HardMoveFactored-v0 (n_actuators={self.n_actuators}): the action needs one (choice, force) per "
+                f"actuator, got {len(action)}"
+            )
+        fx = fy = 0.0
+        for i, (choice, params) in enumerate(action):
+            if int(choice) == 1:
+                force = min(max(float(params[0]), -1.0), 1.0)
+                fx += self._directions[i][0] * force
+                fy += self._directions[i][1] * force
+            elif int(choice) != 0:
+                raise ValueError(
+                    f"HardMoveFactored-v0: actuator {i}: choice must be 0 (idle) or 1 (push), got {choice!r}"
+                )
+        return fx * FORCE_SCALE, fy * FORCE_SCALE
 
 
 def heuristic(env: gym.Env, obs: np.ndarray) -> tuple[int, np.ndarray]:

@@ -25,7 +25,15 @@ import yaml
 from episodes import success_rate
 from replay import load_runs, replay
 
-from hierac_envs.hard_move import HardMoveEnv, flat_tree_yaml, heuristic, motions
+from hierac_envs.hard_move import (
+    HardMoveEnv,
+    HardMoveFactoredEnv,
+    factored_tree_yaml,
+    flat_tree_yaml,
+    heuristic,
+    motions,
+    tree_name,
+)
 
 RUNS = load_runs("hard_move")
 TREES = Path(__file__).resolve().parents[2] / "action_trees"
@@ -69,15 +77,45 @@ def test_push_reward_and_win() -> None:
 
 
 @pytest.mark.parametrize("n", [4, 6, 8, 10])
-def test_flat_tree_files_are_the_generated_ones(n: int) -> None:
-    text = (TREES / f"hard_move_{n}.yaml").read_text()
-    assert text == flat_tree_yaml(n) and len(yaml.safe_load(text)["root"]["options"]) == 2**n
+def test_tree_files_are_the_generated_ones(n: int) -> None:
+    flat = (TREES / f"{tree_name(n)}.yaml").read_text()
+    assert flat == flat_tree_yaml(n) and len(yaml.safe_load(flat)["root"]["options"]) == 2**n
+    factored = (TREES / f"{tree_name(n, factored=True)}.yaml").read_text()
+    assert factored == factored_tree_yaml(n) and len(yaml.safe_load(factored)["root"]["children"]) == n
+
+
+@pytest.mark.parametrize("n", [4, 10])
+def test_factored_push_with_equal_forces_is_the_flat_push(n: int) -> None:
+    rng = np.random.default_rng(n)
+    flat, factored = HardMoveEnv(n_actuators=n), HardMoveFactoredEnv(n_actuators=n)
+    flat.reset(seed=1)
+    factored.reset(seed=1)
+    for _ in range(40):
+        option, force = int(rng.integers(2**n)), np.array([rng.uniform(-1, 1)], np.float32)
+        bits = format(option, f"0{n}b")
+        action = tuple((1, force) if bit == "1" else (0, np.zeros(0, np.float32)) for bit in bits)
+        flat_step, factored_step = flat.step((option, force)), factored.step(action)
+        np.testing.assert_allclose(flat_step[0], factored_step[0], atol=1e-6)
+        assert flat_step[1] == pytest.approx(factored_step[1], abs=1e-9)
+
+
+def test_factored_forces_differ_per_actuator() -> None:
+    env = HardMoveFactoredEnv()
+    env.reset(seed=0)
+    idle = (0, np.zeros(0, np.float32))
+    obs, *_ = env.step(((1, np.array([1.0], np.float32)), (1, np.array([-0.5], np.float32)), idle, idle))
+    scale = 2.0 * 0.1 / np.sqrt(2)  # force * dt over the norm M of the largest combination, here |(1, 1)|
+    np.testing.assert_allclose(obs[:2], [scale * 1.0, scale * -0.5], atol=1e-6)
+    with pytest.raises(ValueError, match="actuator 1: choice must be 0 .idle. or 1 .push."):
+        env.step((idle, (2, np.zeros(1, np.float32)), idle, idle))
 
 
 @pytest.mark.parametrize(("env_id", "n"), [("hierac_envs/HardMove-v0", 4), ("hierac_envs/HardMove8-v0", 8)])
 def test_ids_set_the_actuator_count(env_id: str, n: int) -> None:
     env = gym.make(env_id)
     assert env.unwrapped.n_actuators == n and len(env.action_space.spaces) == 2**n
+    factored = gym.make(env_id.replace("HardMove", "HardMoveFactored"))
+    assert factored.unwrapped.n_actuators == n and len(factored.action_space.spaces) == n
 
 
 def test_bad_arguments_name_the_env() -> None:

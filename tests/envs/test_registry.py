@@ -36,8 +36,10 @@ TASKS = [
     ("hierac_envs/Platform-v0", "hierac_envs.platform", "platform.yaml"),
     ("hierac_envs/Goal-v0", "hierac_envs.goal", "goal.yaml"),
     ("hierac_envs/HardGoal-v0", "hierac_envs.goal", "hard_goal.yaml"),
-    ("hierac_envs/HardMove-v0", "hierac_envs.hard_move", "hard_move_4.yaml"),
+    ("hierac_envs/HardMove-v0", "hierac_envs.hard_move", "hard_move.yaml"),
     ("hierac_envs/HardMove10-v0", "hierac_envs.hard_move", "hard_move_10.yaml"),
+    ("hierac_envs/HardMoveFactored-v0", "hierac_envs.hard_move", "hard_move_factored.yaml"),
+    ("hierac_envs/HardMoveFactored10-v0", "hierac_envs.hard_move", "hard_move_factored_10.yaml"),
 ]
 
 
@@ -59,6 +61,8 @@ def space_from_yaml_node(node: dict[str, Any] | None) -> spaces.Space:
     if node["kind"] == "continuous":
         lows, highs = zip(*node["params"].values(), strict=True)
         return spaces.Box(low=np.array(lows, np.float32), high=np.array(highs, np.float32), dtype=np.float32)
+    if node["kind"] == "product":  # the default space of a product node: a Tuple of its children's
+        return spaces.Tuple(tuple(space_from_yaml_node(child) for child in node["children"].values()))
     options = node["options"]
     if all(child is None for child in options.values()):
         return spaces.Discrete(len(options))
@@ -130,9 +134,13 @@ def test_option_index_may_be_python_or_numpy_int(env_id: str) -> None:
     env = gym.make(env_id)
     env.action_space.seed(0)
     env.reset(seed=0)
-    for option, subspace in enumerate(env.action_space.spaces):
-        for as_int in (int, np.int64, np.int32):
-            _, _, terminated, truncated, _ = env.step((as_int(option), subspace.sample()))
+    for as_int in (int, np.int64, np.int32):
+        if isinstance(env.action_space, spaces.Tuple):  # a product root of OneOf children: each child's index
+            actions = [tuple((as_int(option), params) for option, params in env.action_space.sample())]
+        else:
+            actions = [(as_int(option), subspace.sample()) for option, subspace in enumerate(env.action_space.spaces)]
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
                 env.reset()
 

@@ -1,6 +1,6 @@
 # Hard Move, n = 4 (HyAR, Li et al. 2022): one option per on/off combination of the
 # actuators, each with its own force (hierac_envs.hard_move); written by flat_tree_yaml.
-name: hard_move_4
+name: hard_move
 root:
   kind: discrete
   name: action

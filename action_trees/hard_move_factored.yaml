@@ -1,0 +1,23 @@
+# Hard Move, n = 4, factored: every actuator at once switches off, or on with its own
+# force (hierac_envs.hard_move.HardMoveFactoredEnv); written by factored_tree_yaml.
+name: hard_move_factored
+root:
+  kind: product
+  name: actuators
+  children:
+    actuator_0:
+      kind: discrete
+      name: actuator_0
+      options: {idle: null, push: {kind: continuous, name: force_0, params: {force: [-1.0, 1.0]}}}
+    actuator_1:
+      kind: discrete
+      name: actuator_1
+      options: {idle: null, push: {kind: continuous, name: force_1, params: {force: [-1.0, 1.0]}}}
+    actuator_2:
+      kind: discrete
+      name: actuator_2
+      options: {idle: null, push: {kind: continuous, name: force_2, params: {force: [-1.0, 1.0]}}}
+    actuator_3:
+      kind: discrete
+      name: actuator_3
+      options: {idle: null, push: {kind: continuous, name: force_3, params: {force: [-1.0, 1.0]}}}
