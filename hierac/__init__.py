@@ -14,7 +14,7 @@ from hierac.hppo import compute_gae
 from hierac.policy import HybridActorCritic
 from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, infer_tree, make_codec
 from hierac.train import Trainer, train
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, TreeError, load_tree
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, SeamWarning, TreeError, load_tree
 from hierac.vector import NonFiniteError
 
 __version__ = "0.1.0"
@@ -35,6 +35,7 @@ __all__ = [
     "HybridActorCritic",
     "NonFiniteError",
     "ProductNode",
+    "SeamWarning",
     "Trainer",
     "TreeError",
     "TreeSpaceMismatch",

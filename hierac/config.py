@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal, TypeVar
 
@@ -9,6 +10,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 PAPER_HIDDEN_SIZES = (256, 256, 128, 64)
+PER_NODE = {"per_node": True}  # json_schema_extra of fields that may be a {node_name: value} dict
 
 
 class HPPOConfig(BaseModel):
@@ -35,7 +37,9 @@ class HPPOConfig(BaseModel):
     norm_adv: bool = Field(True, description="Normalise advantages per minibatch.")
     vf_coef: float = Field(0.5, ge=0, description="Weight of the value loss.")
     ent_coef: float | dict[str, float] = Field(
-        0.0, description="Entropy bonus weight: one number for every node, or {node_name: weight} (others 0)."
+        0.0,
+        description="Entropy bonus weight: one number for every node, or {node_name: weight} (others 0).",
+        json_schema_extra=PER_NODE,
     )
     anneal_ent: bool = Field(
         False, description="Anneal the entropy bonus linearly to 0 over training, so the policy can sharpen."
@@ -47,6 +51,7 @@ class HPPOConfig(BaseModel):
         0.0,
         description="Entropy weight from ent_stop_frac on, like ent_coef (0: no bonus). A negative weight sharpens "
         "the policy, so that the greedy policy it is evaluated with is the one it trained with.",
+        json_schema_extra=PER_NODE,
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
@@ -65,6 +70,12 @@ class HPPOConfig(BaseModel):
     share_encoder: bool = Field(False, description="Critic on the actor's encoder instead of its own trunk.")
     activation: Literal["tanh", "relu"] = Field("tanh", description="Hidden activation.")
     init_log_std: float = Field(0.0, description="Initial log-std of Gaussian heads (normalised [-1, 1] space).")
+    state_std: bool = Field(
+        False, description="Gaussian log-std from the state (a linear layer on the encoding) instead of one parameter."
+    )
+    min_std: float = Field(
+        0.01, gt=0, description="Floor of a Gaussian head's std (normalised space): exploration never collapses."
+    )
     # runtime
     torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
 
@@ -89,6 +100,24 @@ class HPPOConfig(BaseModel):
     def paper(cls, **overrides: Any) -> HPPOConfig:
         """The paper's network: hidden sizes (256, 256, 128, 64) for actor and critic."""
         return cls(hidden_sizes=PAPER_HIDDEN_SIZES, **overrides)
+
+
+def check_node_keys(config: BaseModel, node_names: Sequence[str], tree: str = "the tree") -> None:
+    """Check that every per-node setting of ``config`` (a field marked with ``PER_NODE`` whose value is a dict)
+    names only nodes of the tree.
+
+    Raises:
+        ValueError: naming the config key, the unknown nodes and the tree's nodes.
+    """
+    for key, field in type(config).model_fields.items():
+        value = getattr(config, key)
+        if not (isinstance(field.json_schema_extra, dict) and field.json_schema_extra.get("per_node")):
+            continue
+        if isinstance(value, dict) and (unknown := [name for name in value if name not in node_names]):
+            raise ValueError(
+                f"config key {key!r} names node(s) {unknown} that {tree} does not have; "
+                f"its nodes are {list(node_names)}"
+            )
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from hierac.config import HPPOConfig
 from hierac.tree import NodeInfo
 
 MASKED_LOGIT = -1e8  # logit of a masked option: probability exactly 0 in float32, so no entropy either
@@ -41,7 +42,8 @@ def numpy_view(layer: nn.Linear) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Head(nn.Module):
-    """Interface of a sub-actor head."""
+    """Interface of a sub-actor head, built as ``cls(info, in_dim, config)``: the node, the width of its input
+    (the shared encoding, plus the parent's one-hot if conditioned) and the :class:`HPPOConfig`."""
 
     kind: ClassVar[str]
 
@@ -75,7 +77,7 @@ def register_head(kind: str) -> Callable[[type[Head]], type[Head]]:
 class CategoricalHead(Head):
     """Categorical over the node's options; masked options get logit -1e8."""
 
-    def __init__(self, info: NodeInfo, in_dim: int, init_log_std: float = 0.0):
+    def __init__(self, info: NodeInfo, in_dim: int, config: HPPOConfig):
         super().__init__()
         self.logits = init_layer(nn.Linear(in_dim, info.size), 0.01)
 
@@ -112,15 +114,20 @@ class GaussianHead(Head):
     the jump); the concentration kappa = |v| depends on the state and starts near 0 (uniform).
     """
 
-    def __init__(self, info: NodeInfo, in_dim: int, init_log_std: float = 0.0):
+    def __init__(self, info: NodeInfo, in_dim: int, config: HPPOConfig):
         super().__init__()
+        self.min_log_std, self.state_std = math.log(config.min_std), config.state_std
         names = list(info.node.params)
         periodic = [i for i, name in enumerate(names) if name in info.node.periodic]
         linear = [i for i, name in enumerate(names) if name not in info.node.periodic]
         self.size, self.linear, self.periodic = info.size, linear, periodic
         if linear:
             self.mean = init_layer(nn.Linear(in_dim, len(linear)), 0.01)
-            self.log_std = nn.Parameter(torch.full((len(linear),), float(init_log_std)))
+            if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
+                self.log_std = init_layer(nn.Linear(in_dim, len(linear)), 0.01)
+                nn.init.constant_(self.log_std.bias, config.init_log_std)
+            else:
+                self.log_std = nn.Parameter(torch.full((len(linear),), float(config.init_log_std)))
         if periodic:
             self.direction = init_layer(nn.Linear(in_dim, 2 * len(periodic)), 0.01)
 
@@ -128,10 +135,12 @@ class GaussianHead(Head):
         log_prob, ent = 0.0, 0.0  # every node has a parameter, so at least one branch below makes them tensors
         if self.linear:
             mean = self.mean(x)  # (B, m)
-            z = (action[:, self.linear] - mean) / self.log_std.exp()
-            log_prob = (-0.5 * z.pow(2) - self.log_std - _LOG_SQRT_2PI).sum(dim=-1)
+            log_std = self.log_std(x) if self.state_std else self.log_std  # (B, m) or (m,)
+            log_std = log_std.clamp(min=self.min_log_std)  # the floor: exploration never collapses
+            z = (action[:, self.linear] - mean) / log_std.exp()
+            log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
             if entropy:
-                ent = (0.5 + _LOG_SQRT_2PI + self.log_std).sum().expand(mean.shape[0])
+                ent = (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1)
         if self.periodic:
             v = self.direction(x).view(x.shape[0], len(self.periodic), 2)
             kappa = (v.pow(2).sum(-1) + 1e-12).sqrt()
@@ -146,7 +155,10 @@ class GaussianHead(Head):
         linear, periodic = self.linear, self.periodic
         if linear:
             weight, bias = numpy_view(self.mean)
-            log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
+            if self.state_std:
+                s_weight, s_bias = numpy_view(self.log_std)
+            else:
+                log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
         if periodic:
             d_weight, d_bias = numpy_view(self.direction)
 
@@ -154,7 +166,9 @@ class GaussianHead(Head):
             out = np.empty((x.shape[0], self.size), dtype=np.float32)
             if linear:
                 mean = x @ weight + bias
-                noise = 0.0 if deterministic else np.exp(log_std) * rng.standard_normal(mean.shape, np.float32)
+                raw = x @ s_weight + s_bias if self.state_std else log_std
+                std = np.exp(np.maximum(raw, self.min_log_std))
+                noise = 0.0 if deterministic else std * rng.standard_normal(mean.shape, np.float32)
                 out[:, linear] = mean + noise
             if periodic:
                 v = (x @ d_weight + d_bias).reshape(x.shape[0], len(periodic), 2)

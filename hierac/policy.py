@@ -81,7 +81,7 @@ class HybridActorCritic(nn.Module):
         self.heads = nn.ModuleDict()
         for info in tree.head_nodes:
             in_dim = enc_dim + (tree.nodes[info.condition].size if info.conditioned else 0)
-            self.heads[info.name] = HEADS[info.kind](info, in_dim, config.init_log_std)
+            self.heads[info.name] = HEADS[info.kind](info, in_dim, config)
         if config.share_encoder:
             self.critic_trunk = None
             critic_dim = enc_dim

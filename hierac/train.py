@@ -16,12 +16,12 @@ from gymnasium.vector import AutoresetMode
 from hierac import hppo
 from hierac.agent import Agent, BaseAgent, torch_threads
 from hierac.baselines import BASELINES
-from hierac.config import HPPOConfig, load_config
+from hierac.config import HPPOConfig, check_node_keys, load_config
 from hierac.normalization import RunningMeanStd
 from hierac.progress import Progress, TensorBoardLogger
 from hierac.runs import RunFolder
 from hierac.spaces import Codec
-from hierac.tree import ActionTree
+from hierac.tree import ActionTree, warn_unmarked_full_turns
 from hierac.vector import EnvLike, autoreset_mode, check_finite, episode_success, setup
 
 CHECKPOINT_FORMAT = "hierac-checkpoint/1"
@@ -66,6 +66,12 @@ class Trainer:
         self.folder = None if run_dir is None else RunFolder(run_dir)
         ready = setup(tree, env, config.n_envs, config.vectorization, codec)  # a mismatch stops here
         self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
+        try:
+            check_node_keys(config, list(self.tree.node_index), f"tree {self.tree.name!r}")
+        except ValueError:
+            self.close()
+            raise
+        warn_unmarked_full_turns(self.tree)
         if seed is not None:
             torch.manual_seed(seed)
         self.agent = Agent(self.tree, obs_size, config, self.codec.name)

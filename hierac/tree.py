@@ -32,6 +32,7 @@ This module knows nothing of torch.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -46,10 +47,15 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 from hierac.bundled import bundled_tree_name, bundled_tree_text, bundled_trees
 
 Conditioning = Literal["none", "parent"]
+FULL_TURNS = (2 * math.pi, 360.0)  # the span of an angle's bounds in radians or in degrees
 
 
 class TreeError(ValueError):
     """A tree that cannot be loaded: each line names the path in the tree and what was expected."""
+
+
+class SeamWarning(UserWarning):
+    """A parameter spans one full turn but is drawn from a Gaussian, whose mean has a seam where low meets high."""
 
 
 def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
@@ -112,12 +118,30 @@ class ContinuousNode(_NodeBase):
         "distribution, so the policy has no seam where low meets high.",
     )
 
+    not_periodic: tuple[str, ...] = Field(
+        (),
+        description="Parameters whose [low, high] is one full turn but that keep a Gaussian (no seam warning).",
+    )
+
     @model_validator(mode="after")
     def _periodic_names_are_params(self) -> ContinuousNode:
-        unknown = [name for name in self.periodic if name not in self.params]
-        if unknown:
-            raise ValueError(f"periodic names {unknown} are not parameters of this node (it has {list(self.params)})")
+        for key in ("periodic", "not_periodic"):
+            unknown = [name for name in getattr(self, key) if name not in self.params]
+            if unknown:
+                raise ValueError(f"{key} names {unknown} are not parameters of this node (it has {list(self.params)})")
+        if both := sorted(set(self.periodic) & set(self.not_periodic)):
+            raise ValueError(f"parameters {both} are in both periodic and not_periodic")
         return self
+
+    @property
+    def unmarked_full_turns(self) -> list[str]:
+        """Parameters whose bounds span one full turn (2 pi or 360) that are neither periodic nor not_periodic."""
+        marked = set(self.periodic) | set(self.not_periodic)
+        return [
+            name
+            for name, (low, high) in self.params.items()
+            if name not in marked and any(math.isclose(high - low, turn, rel_tol=1e-4) for turn in FULL_TURNS)
+        ]
 
     @property
     def low(self) -> np.ndarray:
@@ -441,3 +465,19 @@ def load_tree(source: ActionTree | dict[str, Any] | str | Path) -> ActionTree:
         return ActionTree.model_validate(source)
     except ValidationError as exc:
         raise _format_errors(exc, origin) from None
+
+
+def warn_unmarked_full_turns(tree: ActionTree) -> None:
+    """Warn (:class:`SeamWarning`) for each parameter whose bounds span one full turn and that the tree marks
+    neither ``periodic`` nor ``not_periodic``: near the seam its Gaussian's greedy action points the wrong way."""
+    for info in tree.nodes:
+        if isinstance(info.node, ContinuousNode):
+            for name in info.node.unmarked_full_turns:
+                low, high = info.node.params[name]
+                warnings.warn(
+                    f"{info.path}.params.{name}: bounds [{low:g}, {high:g}] span one full turn but the parameter is "
+                    f"not marked periodic; add `periodic: [{name}]` to the node for a seamless von Mises head "
+                    f"(or `not_periodic: [{name}]` to keep the Gaussian)",
+                    SeamWarning,
+                    stacklevel=3,
+                )

@@ -5,18 +5,20 @@ import math
 
 import contextual
 import numpy as np
+import pytest
 import torch
 
 import hierac
+from hierac.config import HPPOConfig
 from hierac.heads import GaussianHead
-from hierac.tree import load_tree
+from hierac.tree import SeamWarning, load_tree
 
 
 def _head(params, periodic, v):
     """A head of one continuous node whose von Mises natural parameters are ``v`` in every state."""
     tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
         "a": {"kind": "continuous", "params": params, "periodic": periodic}}}})  # fmt: skip
-    head = GaussianHead(tree.nodes[1], 4, init_log_std=-1.0)
+    head = GaussianHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0))
     if not periodic:
         return head
     with torch.no_grad():
@@ -89,4 +91,33 @@ def test_a_periodic_angle_is_learned_where_a_gaussian_one_meets_its_seam():
         return agent.evaluate(contextual.AimAtBearing, episodes=500, seed=1)["success_rate"]
 
     assert greedy_success(periodic=True) >= 0.95
-    assert greedy_success(periodic=False) < 0.5
+    with pytest.warns(SeamWarning, match=r"root\.params\.angle: bounds \[-3\.14159, 3\.14159\] span one full turn"):
+        assert greedy_success(periodic=False) < 0.5
+
+
+def test_the_gaussian_std_has_a_floor_in_the_loss_and_in_the_sampler():
+    tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
+        "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
+    head = GaussianHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0, min_std=0.05))
+    with torch.no_grad():
+        head.log_std.fill_(-20.0)  # far below the floor, as a sharpening entropy penalty could push it
+    _, entropy = head(torch.zeros(3, 4), None, torch.zeros(3, 1))
+    torch.testing.assert_close(entropy, torch.full((3,), 0.5 + 0.5 * math.log(2 * math.pi) + math.log(0.05)))
+    samples = head.sampler()(np.zeros((20_000, 4), np.float32), None, False, np.random.default_rng(0))
+    assert abs(samples.std() - 0.05) < 0.002
+
+
+def test_a_state_dependent_std_follows_the_state_in_the_loss_and_in_the_sampler():
+    tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
+        "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
+    head = GaussianHead(tree.nodes[1], 2, HPPOConfig(state_std=True, init_log_std=-0.7))
+    with torch.no_grad():
+        head.mean.weight.zero_()
+        head.log_std.weight.copy_(torch.tensor([[1.0, 0.0]]))  # log-std = -0.7 + x_0
+    x = torch.tensor([[0.0, 0.0], [-1.0, 0.0]])
+    log_prob, entropy = head(x, None, torch.full((2, 1), 0.3))
+    reference = torch.distributions.Normal(torch.zeros(2), torch.tensor([-0.7, -1.7]).exp())
+    torch.testing.assert_close(log_prob, reference.log_prob(torch.full((2,), 0.3)))
+    torch.testing.assert_close(entropy, reference.entropy())
+    samples = head.sampler()(np.repeat(x.numpy(), 20_000, axis=0), None, False, np.random.default_rng(0))
+    assert abs(samples[:20_000].std() - math.exp(-0.7)) < 0.01 and abs(samples[20_000:].std() - math.exp(-1.7)) < 0.005

@@ -84,6 +84,13 @@ def test_tree_that_does_not_fit_fails_before_any_step():
     assert steps == []
 
 
+@pytest.mark.parametrize("key", ["ent_coef", "late_ent_coef"])
+def test_a_per_node_setting_naming_an_unknown_node_is_refused(key):
+    with pytest.raises(ValueError, match=rf"config key '{key}' names node\(s\) \['acton'\] that tree 'two_level'"):
+        hierac.train(contextual.TWO_LEVEL_TREE, contextual.TwoLevelConcat, total_steps=64, verbose=0,
+                     config={key: {"acton": 0.5}})  # fmt: skip
+
+
 def test_every_kind_of_env_argument_trains():
     config = dict(n_envs=2, n_steps=16)
     env = gym.make("CartPole-v1")

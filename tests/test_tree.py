@@ -87,6 +87,16 @@ def test_to_space_is_nested_oneof():
             "periodic names ['q'] are not parameters of this node",
         ),
         (
+            "root: {kind: continuous, params: {p: [0, 1]}, not_periodic: [q]}",
+            "root",
+            "not_periodic names ['q'] are not parameters of this node",
+        ),
+        (
+            "root: {kind: continuous, params: {p: [0, 1]}, periodic: [p], not_periodic: [p]}",
+            "root",
+            "parameters ['p'] are in both periodic and not_periodic",
+        ),
+        (
             "root: {kind: discrete, options: {continuous: {kind: continuous, params: {p: [0, 1]}, colour: red}}}",
             "root.options.continuous.colour",
             "unknown key",
@@ -99,6 +109,16 @@ def test_malformed_trees_name_the_path_and_what_was_expected(text, where, what):
     message = str(info.value)
     assert f"  {where}: " in message
     assert what in message
+
+
+def test_parameters_spanning_a_full_turn_are_found_unless_marked():
+    params = {"rad": [-3.141592653589793, 3.141592653589793], "deg": [0, 360], "half": [-90, 90], "p": [0, 1]}
+    node = load_tree({"name": "t", "root": {"kind": "continuous", "params": params}}).root
+    assert node.unmarked_full_turns == ["rad", "deg"]
+    marked = {"kind": "continuous", "params": params, "periodic": ["rad"], "not_periodic": ["deg"]}
+    assert load_tree({"name": "t", "root": marked}).root.unmarked_full_turns == []
+    for path in TREES:  # the bundled trees train without a SeamWarning
+        assert all(not getattr(info.node, "unmarked_full_turns", []) for info in load_tree(path).nodes), path.name
 
 
 def test_duplicate_names_name_both_paths():
