@@ -233,6 +233,9 @@ class GoalEnv(_GoalBase):
     pitch, keeper with its catch radius, ball, player with its kickable radius, the last target) or
     ``"human"``. ``info`` holds ``success`` (bool) and ``frames`` (int).
 
+    Over 200 seeded episodes (``python benchmarks/success_rates.py``) uniformly random actions score 0.0%
+    (mean return −8.13; HardGoal-v0: 0.0%, −7.61). No scripted policy is bundled (there is no obvious one).
+
     ## Version History
 
     * v0: initial version.

@@ -149,6 +149,10 @@ class HardMoveEnv(CanvasRenderMixin, gym.Env):
     TimeLimit) sets the observation's bounds. ``render_mode`` is ``"rgb_array"`` (the field, target area,
     agent with its velocity and last push) or ``"human"``. ``info`` holds ``success`` and ``distance``.
 
+    Over 200 seeded episodes (``python benchmarks/success_rates.py``): :func:`heuristic` wins 97.5% at
+    n = 4, 99.5% at 6, 100.0% at 8 and 10; uniformly random actions win 5.5%, 4.5%, 5.0%, 5.0%
+    (HardMoveFactored: 4.0%, 5.5%, 5.0%, 5.0%).
+
     ## Version History
 
     * v0: initial version.
@@ -285,12 +289,13 @@ class HardMoveFactoredEnv(HardMoveEnv):
                 f"actuator, got {len(action)}"
             )
         fx = fy = 0.0
-        for i, (choice, params) in enumerate(action):
-            if int(choice) == 1:
-                force = min(max(float(params[0]), -1.0), 1.0)
-                fx += self._directions[i][0] * force
-                fy += self._directions[i][1] * force
-            elif int(choice) != 0:
+        for i, ((choice, params), (dx, dy)) in enumerate(zip(action, self._directions, strict=True)):
+            if choice == 1:
+                force = params[0]
+                force = -1.0 if force < -1.0 else (1.0 if force > 1.0 else float(force))
+                fx += dx * force
+                fy += dy * force
+            elif choice != 0:
                 raise ValueError(
                     f"HardMoveFactored-v0: actuator {i}: choice must be 0 (idle) or 1 (push), got {choice!r}"
                 )

@@ -128,6 +128,10 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
     550x160 frame of the course, enemies, player and last action, at the end of the step) or ``"human"``.
     ``info`` holds ``success`` (bool) and ``frames`` (int, as in the observation).
 
+    Over 200 seeded episodes (``python benchmarks/success_rates.py``) uniformly random actions win 0.0%,
+    mean return 0.139. There is no obvious scripted policy (MP-DQN starts its parameter network at
+    hand-set values instead); none is bundled.
+
     ## Version History
 
     * v0: initial version.
