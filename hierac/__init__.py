@@ -11,8 +11,9 @@ from hierac.bundled import bundled_trees
 from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
 from hierac.heads import HEADS, Head, register_head
 from hierac.hppo import compute_gae
+from hierac.inference import infer_tree
 from hierac.policy import HybridActorCritic
-from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, infer_tree, make_codec
+from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, make_codec
 from hierac.train import Trainer, train
 from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, SeamWarning, TreeError, load_tree
 from hierac.vector import NonFiniteError

@@ -14,7 +14,9 @@ import numpy as np
 import torch
 
 from hierac.config import HPPOConfig
+from hierac.masks import METHOD, env_has_mask_method, read_masks
 from hierac.normalization import RunningMeanStd
+from hierac.observations import ObsEncoder, batch_of_one
 from hierac.policy import HybridActorCritic
 from hierac.spaces import CODECS, Codec, Layout, make_codec
 from hierac.tree import ActionTree, load_tree
@@ -72,6 +74,8 @@ class BaseAgent:
         self.rng = np.random.default_rng()  # stochastic actions; trainers and evaluate(seed=...) seed it
         codec_cls = CODECS[codec]
         self.codec = codec_cls(tree, codec_cls.space_for(tree))
+        # raw observations -> (B, obs_size) rows; a Box by default, the env's own once trained or loaded
+        self.observations = ObsEncoder([{"path": [], "kind": "box", "size": obs_size}])
 
     def codec_for(self, space: gym.Space) -> Codec:
         """The codec for an env's action space; raises TreeSpaceMismatch if the tree does not fit it."""
@@ -83,13 +87,15 @@ class BaseAgent:
         """Flat action rows ``(discrete (B, n_discrete), continuous (B, n_continuous))`` for raw ``obs``."""
         raise NotImplementedError
 
-    def act(self, obs: np.ndarray, info: dict[str, Any] | None = None, deterministic: bool = True) -> Any:
-        """An action for one observation, in the env's format (the canonical ``OneOf`` unless trained with
-        another convention). ``info`` from the env's last ``reset``/``step`` supplies ``action_masks``."""
-        given = (info or {}).get("action_masks") or {}
-        batched = {"action_masks": {name: np.asarray(value)[None] for name, value in given.items()}}
-        discrete, continuous = self.act_batch(np.asarray(obs)[None], self.layout.masks_from_info(batched, 1),
-                                              deterministic)  # fmt: skip
+    def act(self, obs: Any, info: dict[str, Any] | None = None, deterministic: bool = True) -> Any:
+        """An action for one observation, in the env's format (the canonical space of the tree unless trained
+        with another convention). ``info`` from the env's last ``reset``/``step`` supplies masks
+        (``info["action_masks"]``, per node or flat; ``info["action_mask"]``); a Dict observation's
+        ``"action_mask"`` masks too (see :mod:`hierac.masks`). For an env's ``action_masks()`` method, pass
+        ``info={"action_masks": env.action_masks()}``."""
+        batched_obs, batched_info = batch_of_one(obs), batch_of_one(info or {})
+        masks = read_masks(self.layout, batched_info, 1, obs=batched_obs)
+        discrete, continuous = self.act_batch(batched_obs, masks, deterministic)
         return self.codec.encode(discrete[0], continuous[0])
 
     def evaluate(
@@ -130,11 +136,13 @@ class BaseAgent:
         ret, length = np.zeros(n), np.zeros(n, dtype=int)
         prev_done = np.zeros(n, dtype=bool)
         returns, lengths, successes = [], [], []
+        method = env_has_mask_method(envs)
         obs, info = envs.reset(seed=seed)
         step = 0
         while (finished < quota).any():
-            check_finite("observation", np.asarray(obs), env_name(envs), step)
-            discrete, continuous = self.act_batch(obs, self.layout.masks_from_info(info, n), deterministic)
+            check_finite("observation", self.observations(obs), env_name(envs), step)
+            masks = read_masks(self.layout, info, n, step, obs, envs.call(METHOD) if method else None)
+            discrete, continuous = self.act_batch(obs, masks, deterministic)
             obs, reward, terminated, truncated, info = envs.step(codec.encode_batch(discrete, continuous))
             valid = ~prev_done if mode == gym.vector.AutoresetMode.NEXT_STEP else np.ones(n, dtype=bool)
             ret += reward * valid
@@ -163,7 +171,7 @@ class BaseAgent:
     def state_dict(self) -> dict[str, Any]:
         """Everything to rebuild the agent, as plain types and tensors (loadable with ``weights_only=True``)."""
         return {"format": FORMAT, "algo": self.algo, "tree": self.tree.to_dict(), "codec": self.codec_name,
-                "obs_size": self.obs_size}  # fmt: skip
+                "obs_size": self.obs_size, "observations": self.observations.parts}  # fmt: skip
 
     def save(self, path: str | Path) -> Path:
         """Write the agent to ``path`` atomically (a crash never leaves a half-written file)."""
@@ -198,14 +206,14 @@ class Agent(BaseAgent):
         self.obs_rms = RunningMeanStd((obs_size,))
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """Flatten to (B, obs_size) and apply the frozen observation statistics."""
+        """Apply the frozen observation statistics to flat ``(B, obs_size)`` rows."""
         obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
         if not self.config.norm_obs:
             return obs
         return self.obs_rms.normalize(obs, self.config.obs_clip)
 
     def act_batch(self, obs, masks, deterministic=True):
-        return self.actor(self.normalize(obs), masks, deterministic, self.rng)
+        return self.actor(self.normalize(self.observations(obs)), masks, deterministic, self.rng)
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -233,4 +241,7 @@ def load_agent(path: str | Path) -> Agent:
         raise ValueError(f"{path} is not a hierac agent file (expected format {FORMAT!r})")
     if state["algo"] not in AGENTS:
         raise ValueError(f"{path} holds an agent of unknown algorithm {state['algo']!r}; known: {sorted(AGENTS)}")
-    return AGENTS[state["algo"]].from_state_dict(state)
+    agent = AGENTS[state["algo"]].from_state_dict(state)
+    if "observations" in state:  # files written before observations beyond a Box read a Box
+        agent.observations = ObsEncoder(state["observations"])
+    return agent

@@ -32,7 +32,7 @@ from hierac.baselines import BASELINES
 from hierac.bundled import bundled_tree_name, bundled_trees
 from hierac.plot import MissingDependency
 from hierac.runs import AGENT, CHECKPOINT, RunFolder
-from hierac.vector import NonFiniteError, observation_size
+from hierac.vector import NonFiniteError, observation_encoder
 
 DEFAULT_STEPS = 200_000
 
@@ -99,13 +99,14 @@ def _load_tree(given: str | Path) -> hierac.ActionTree:
 
 
 def _check_env(env_id: str, tree: hierac.ActionTree | None) -> None:
-    """Make the env once: an unknown id, a non-Box observation or a tree that does not fit fail here."""
+    """Make the env once: an unknown id, an observation space hierac cannot flatten or a tree that does not fit
+    fail here."""
     try:
         env = gym.make(env_id)
     except (gym.error.Error, ModuleNotFoundError) as exc:  # an unknown id, or module:Env-v0 with a bad module
         raise UsageError(f"env {env_id!r}: {one_line(exc)}") from None
     try:
-        observation_size(env.observation_space, env_id)
+        observation_encoder(env.observation_space, env_id)
         if tree is None:
             hierac.infer_tree(env.action_space, name=env_id)
         else:

@@ -83,36 +83,6 @@ class Layout:
         low, high = self.bounds[index]
         return (2.0 * (np.asarray(value, dtype=np.float32) - low) / (high - low) - 1.0).astype(np.float32)
 
-    def masks_from_info(self, info: dict[str, Any], n_envs: int) -> np.ndarray | None:
-        """A ``(n_envs, n_mask)`` bool array from a vector env's ``info["action_masks"]``, or None if absent."""
-        given = info.get("action_masks")
-        if not given:
-            return None
-        masks = np.ones((n_envs, self.n_mask), dtype=bool)
-        for name, value in given.items():
-            if name.startswith("_"):
-                continue
-            if name not in self.mask_slices:
-                raise TreeSpaceMismatch(
-                    f"info['action_masks'] names {name!r}, which is not a discrete node of tree "
-                    f"{self.tree.name!r} (discrete nodes: {sorted(self.mask_slices)})"
-                )
-            sl = self.mask_slices[name]
-            value = np.asarray(value, dtype=bool).reshape(n_envs, -1)
-            if value.shape[1] != sl.stop - sl.start:
-                raise TreeSpaceMismatch(
-                    f"info['action_masks'][{name!r}] has {value.shape[1]} entries; node {name!r} has "
-                    f"{sl.stop - sl.start} options"
-                )
-            present = np.asarray(given.get(f"_{name}", np.ones(n_envs, dtype=bool)), dtype=bool)
-            masks[present, sl] = value[present]
-            empty = present & ~value.any(axis=1)
-            if empty.any():
-                raise ValueError(
-                    f"info['action_masks'][{name!r}] masks out every option (envs {np.flatnonzero(empty)})"
-                )
-        return masks
-
 
 class Codec:
     """Converts flat rows to env actions and back. Subclasses implement :meth:`encode` and :meth:`decode`."""
@@ -169,7 +139,7 @@ def _box_fits(node: ContinuousNode, space: gym.Space) -> bool:
     return bool(np.allclose(space.low.ravel(), node.low) and np.allclose(space.high.ravel(), node.high))
 
 
-def _is_empty_box(space: gym.Space) -> bool:
+def is_empty_box(space: gym.Space) -> bool:
     return isinstance(space, spaces.Box) and space.shape == (0,)
 
 
@@ -210,7 +180,7 @@ class OneOfCodec(Codec):
             for i, (key, child) in enumerate(node.options.items()):
                 if child is not None:
                     self._check(self.tree.nodes[self.layout.children[info.index][i]], space.spaces[i])
-                elif not _is_empty_box(space.spaces[i]):
+                elif not is_empty_box(space.spaces[i]):
                     raise TreeSpaceMismatch(
                         f"option {key!r} of node {info.name!r} ({info.path}) of tree {self.tree.name!r} is "
                         f"parameterless, but the env's subspace {i} is {space.spaces[i]!r}; expected Box(shape=(0,))"
@@ -254,7 +224,7 @@ class OneOfCodec(Codec):
         children = layout.children[index]
         if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
             row = discrete[[layout.column[c] for c in children]]
-            return (row + getattr(space, "start", 0)).reshape(space.shape).astype(space.dtype)
+            return (row + np.ravel(getattr(space, "start", 0))).reshape(space.shape).astype(space.dtype)
         if isinstance(space, spaces.Dict):
             keys = list(self.tree.nodes[index].node.children)
             return {key: self._encode(c, discrete, continuous) for key, c in zip(keys, children)}
@@ -351,7 +321,7 @@ class TupleCodec(_TwoLevelCodec):
         if len(boxes) != len(self.option_nodes):
             raise _mismatch(tree, tree.nodes[0], tree.to_space(), space)
         for key, i, box, expected in zip(tree.root.options, self.option_nodes, boxes, _option_boxes(tree)):
-            if expected != box and not (i is None and _is_empty_box(box)):
+            if expected != box and not (i is None and is_empty_box(box)):
                 info = tree.nodes[0] if i is None else tree.nodes[i]
                 raise TreeSpaceMismatch(
                     f"option {key!r} (node {info.name!r}, {info.path}) of tree {tree.name!r} does not fit the "
@@ -424,7 +394,7 @@ def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | No
         codec = CODECS[codec]
     if codec is not None:
         return codec(tree, space)
-    _check_supported(space)
+    check_supported(space)
     # a Tuple(Discrete, ...) space is a two-level convention for a discrete root, the canonical space of a product
     order = (OneOfCodec,) if isinstance(tree.root, ProductNode) else (TupleCodec, ConcatCodec, OneOfCodec)
     for cls in order:
@@ -440,7 +410,7 @@ def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | No
 _UNSUPPORTED = (spaces.Text, spaces.Graph, spaces.Sequence)
 
 
-def _check_supported(space: gym.Space, where: str = "action space") -> None:
+def check_supported(space: gym.Space, where: str = "action space") -> None:
     """Raise TreeSpaceMismatch for spaces no action tree can express (Text, Graph, Sequence), anywhere inside."""
     if isinstance(space, _UNSUPPORTED):
         raise TreeSpaceMismatch(
@@ -449,72 +419,7 @@ def _check_supported(space: gym.Space, where: str = "action space") -> None:
         )
     if isinstance(space, spaces.Dict):
         for key, sub in space.spaces.items():
-            _check_supported(sub, f"{where}[{key!r}]")
+            check_supported(sub, f"{where}[{key!r}]")
     elif isinstance(space, (spaces.Tuple, spaces.OneOf)):
         for i, sub in enumerate(space.spaces):
-            _check_supported(sub, f"{where}[{i}]")
-
-
-def infer_tree(space: gym.Space, name: str = "inferred") -> ActionTree:
-    """A tree for an env's action space, with generated names: root ``action``; a ``Discrete`` becomes a discrete
-    leaf (options ``o0, o1, ...``), a ``Box`` a continuous node (params ``p0, p1, ...``, flattened), a ``OneOf``
-    a discrete node, a ``Tuple`` or ``Dict`` a product node (its children named by the Dict's keys where
-    unique, else ``<parent>_<key>``), a ``MultiDiscrete``/``MultiBinary`` a product of discrete leaves.
-    ``Tuple(Discrete(k), Tuple(Box_1..Box_k))`` is read as gym-platform's two-level convention.
-
-    Raises:
-        TreeSpaceMismatch: the space cannot be read as a tree (infinite bounds, an empty space, a Text, Graph
-            or Sequence space anywhere inside).
-    """
-    _check_supported(space)
-    return ActionTree(name=name, root={"name": "action", **_infer_node(space, "action", {"action"})})
-
-
-def _child_name(key: str, parent: str, used: set[str]) -> str:
-    name = key if key not in used else f"{parent}_{key}"
-    while name in used:
-        name += "_"
-    used.add(name)
-    return name
-
-
-def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
-    if isinstance(space, spaces.Discrete):
-        return {"kind": "discrete", "options": {f"o{i}": None for i in range(space.n)}}
-    if isinstance(space, spaces.Box) and space.shape and int(np.prod(space.shape)) > 0:
-        low, high = space.low.ravel(), space.high.ravel()
-        if not (np.isfinite(low).all() and np.isfinite(high).all()):
-            raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite")
-        params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(low, high))}
-        return {"kind": "continuous", "params": params}
-    if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
-        sizes = np.full(space.shape, 2) if isinstance(space, spaces.MultiBinary) else space.nvec
-        children = {str(i): spaces.Discrete(int(n)) for i, n in enumerate(np.ravel(sizes))}
-        kind = "multi_binary" if isinstance(space, spaces.MultiBinary) else "multi_discrete"
-        return _infer_product(children, name, used, kind)
-    if isinstance(space, spaces.Dict):
-        return _infer_product({str(k): sub for k, sub in space.spaces.items()}, name, used, "dict")
-    if isinstance(space, spaces.OneOf):
-        subspaces = list(space.spaces)
-    elif TupleCodec.matches(space) and len(space.spaces[1].spaces) == space.spaces[0].n:
-        subspaces = list(space.spaces[1].spaces)
-    elif isinstance(space, spaces.Tuple):
-        return _infer_product({str(i): sub for i, sub in enumerate(space.spaces)}, name, used, "tuple")
-    else:
-        raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: unsupported or empty space")
-    options: dict[str, Any] = {}
-    for i, sub in enumerate(subspaces):
-        child = _child_name(f"{name}_{i}", name, used)
-        options[f"o{i}"] = None if _is_empty_box(sub) else {"name": child, **_infer_node(sub, child, used)}
-    return {"kind": "discrete", "options": options}
-
-
-def _infer_product(parts: dict[str, gym.Space], name: str, used: set[str], form: str) -> dict[str, Any]:
-    if not parts:
-        raise TreeSpaceMismatch(f"cannot infer a tree at node {name!r}: an empty {form} space has no action")
-    children = {}
-    for key, sub in parts.items():
-        child = key if form == "dict" else f"{name}_{key}"
-        child = _child_name(child, name, used)
-        children[key] = {"name": child, **_infer_node(sub, child, used)}
-    return {"kind": "product", "children": children, "space": form}
+            check_supported(sub, f"{where}[{i}]")

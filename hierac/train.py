@@ -17,6 +17,7 @@ from hierac import hppo
 from hierac.agent import Agent, BaseAgent, torch_threads
 from hierac.baselines import BASELINES
 from hierac.config import HPPOConfig, check_node_keys, load_config
+from hierac.masks import METHOD, env_has_mask_method, read_masks
 from hierac.normalization import RunningMeanStd
 from hierac.progress import Progress, TensorBoardLogger
 from hierac.runs import RunFolder
@@ -65,7 +66,7 @@ class Trainer:
         self.seed = seed
         self.folder = None if run_dir is None else RunFolder(run_dir)
         ready = setup(tree, env, config.n_envs, config.vectorization, codec)  # a mismatch stops here
-        self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
+        self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name, observations = ready
         try:
             check_node_keys(config, list(self.tree.node_index), f"tree {self.tree.name!r}")
         except ValueError:
@@ -75,6 +76,9 @@ class Trainer:
         if seed is not None:
             torch.manual_seed(seed)
         self.agent = Agent(self.tree, obs_size, config, self.codec.name)
+        self.agent.observations = observations
+        self.agent.codec = self.codec  # act() answers in the env's own format
+        self.mask_method = config.use_action_masks and env_has_mask_method(self.envs)
         self.agent.rng = np.random.default_rng(seed)
         self.policy = self.agent.policy
         # fused Adam: one kernel for all parameters (measured ~30% faster per step than the default on CPU)
@@ -141,11 +145,16 @@ class Trainer:
 
     def _observe(self, obs: np.ndarray, step: int) -> np.ndarray:
         """Check, update the running statistics, normalise."""
-        obs = np.asarray(obs, dtype=np.float32).reshape(self.n, -1)
+        obs = self.agent.observations(obs)
         check_finite("observation", obs, self.env_name, step)
         if self.config.norm_obs:
             self.agent.obs_rms.update(obs)
         return self.agent.normalize(obs)
+
+    def _masks(self) -> np.ndarray | None:
+        """The action masks in force, in every convention the envs give (:func:`hierac.masks.read_masks`)."""
+        method = self.envs.call(METHOD) if self.mask_method else None
+        return read_masks(self.policy.layout, self.info, self.n, self.steps, self.obs, method)
 
     def _scale_rewards(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
         if not self.config.norm_reward:
@@ -166,8 +175,8 @@ class Trainer:
         actor = self.agent.actor
         bootstrap_obs, bootstrap_at = [], []  # final observations of truncated episodes, and where they go
         for t in range(cfg.n_steps):
+            masks = self._masks() if cfg.use_action_masks else None
             obs = self._observe(self.obs, self.steps)
-            masks = self.policy.layout.masks_from_info(self.info, self.n) if cfg.use_action_masks else None
             buf.obs[t] = obs
             buf.masks[t] = True if masks is None else masks
             buf.discrete[t], buf.continuous[t] = actor(obs, masks, False, self.agent.rng)
@@ -182,7 +191,8 @@ class Trainer:
             buf.rewards[t] = self._scale_rewards(reward, done)
             buf.terminated[t], buf.truncated[t], buf.done[t] = terminated, truncated, done
             if self.mode == AutoresetMode.SAME_STEP and done.any():
-                final = np.stack([np.asarray(o, dtype=np.float32).ravel() for o in self.info["final_obs"][done]])
+                encode = self.agent.observations
+                final = np.concatenate([encode(o, batched=False) for o in self.info["final_obs"][done]])
                 check_finite("final observation", final, self.env_name, self.steps)
                 if truncated.any():  # bootstrap V(final obs) on time limits
                     bootstrap_obs.append(self.agent.normalize(final[truncated[done]]))
@@ -195,7 +205,7 @@ class Trainer:
         masks = None if buf.masks.all() else flat(buf.masks)
         with torch.no_grad():
             out = self.policy(flat(buf.obs), masks, flat(buf.discrete), flat(buf.continuous), entropy=False)
-            extra = np.concatenate([self.agent.normalize(self.obs), *bootstrap_obs])
+            extra = np.concatenate([self.agent.normalize(self.agent.observations(self.obs)), *bootstrap_obs])
             extra_values = self.policy.value(torch.from_numpy(extra)).numpy()
         buf.log_prob[:] = out.log_prob.numpy().reshape(buf.log_prob.shape)
         buf.values[:] = out.value.numpy().reshape(buf.values.shape)

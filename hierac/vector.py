@@ -4,6 +4,7 @@ gymnasium vector env with an explicit autoreset mode, and reading episode ends f
 from __future__ import annotations
 
 from collections.abc import Callable
+from copy import deepcopy
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -12,7 +13,9 @@ import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import concatenate, iterate
 
-from hierac.spaces import Codec, infer_tree, make_codec
+from hierac.inference import infer_tree
+from hierac.observations import ObsEncoder, ObservationSpaceError
+from hierac.spaces import Codec, make_codec
 from hierac.tree import ActionTree, load_tree
 
 EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
@@ -27,6 +30,7 @@ class Setup(NamedTuple):
     codec: Codec
     obs_size: int
     name: str  # the env's name for messages
+    observations: ObsEncoder  # flattens the env's observations (Box, Discrete, Tuple, Dict, ...)
 
 
 def setup(
@@ -40,29 +44,27 @@ def setup(
 
     Raises:
         TreeSpaceMismatch: the tree does not fit the env's action space.
-        TypeError: the observation space is not a ``Box``.
+        ObservationSpaceError: the observation space cannot be flattened (see :mod:`hierac.observations`).
     """
     envs, owned = make_vector_env(env, n_envs, vectorization)
     name = env_name(env)
     try:
-        obs_size = observation_size(envs.single_observation_space, name)
+        observations = observation_encoder(envs.single_observation_space, name)
         space = envs.single_action_space
         tree = infer_tree(space, name=name) if tree is None else load_tree(tree)
-        return Setup(envs, owned, tree, make_codec(tree, space, codec), obs_size, name)
+        return Setup(envs, owned, tree, make_codec(tree, space, codec), observations.size, name, observations)
     except Exception:
         if owned:
             envs.close()
         raise
 
 
-def observation_size(space: gym.Space, env: str) -> int:
-    """The flat size of a ``Box`` observation space (other spaces: wrap the env in FlattenObservation)."""
-    if not isinstance(space, gym.spaces.Box):
-        raise TypeError(
-            f"env {env!r} has observation space {space!r}; hierac needs a Box: wrap the env in "
-            "gymnasium.wrappers.FlattenObservation"
-        )
-    return int(np.prod(space.shape))
+def observation_encoder(space: gym.Space, env: str) -> ObsEncoder:
+    """The encoder that flattens an env's observations; an error naming the env if there is none."""
+    try:
+        return ObsEncoder.for_space(space)
+    except ObservationSpaceError as exc:
+        raise ObservationSpaceError(f"env {env!r}: {exc}") from None
 
 
 class NonFiniteError(ValueError):
@@ -83,7 +85,7 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
     """gymnasium's ``SyncVectorEnv`` in ``AutoresetMode.SAME_STEP`` with a leaner ``step``: the same
     observations, rewards, flags and infos (``final_obs``, ``final_info`` and every ``_key`` mask, built by
     the same ``_add_info``), without the per-env checks of the other autoreset modes, the merging of empty
-    infos and the deep copy of the observation array. For ``Box`` observation spaces (all hierac needs).
+    infos and the deep copy of the observation array (a Tuple or Dict observation is still deep-copied).
     ``python benchmarks/micro.py``: 208 against 247 us per step of 8 CartPole-v1 envs.
     """
 
@@ -103,7 +105,9 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
             if info:
                 infos = self._add_info(infos, info, i)
         self._observations = concatenate(self.single_observation_space, self._env_obs, self._observations)
-        return self._observations.copy(), rewards.copy(), terminations.copy(), truncations.copy(), infos
+        obs = self._observations
+        obs = obs.copy() if isinstance(obs, np.ndarray) else deepcopy(obs)  # a Tuple or Dict observation: nested
+        return obs, rewards.copy(), terminations.copy(), truncations.copy(), infos
 
 
 def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> tuple[VectorEnv, bool]:

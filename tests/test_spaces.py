@@ -6,7 +6,7 @@ import pytest
 from gymnasium import spaces
 
 from hierac import TreeSpaceMismatch, infer_tree, load_tree, make_codec
-from hierac.spaces import ConcatCodec, Layout, OneOfCodec, TupleCodec
+from hierac.spaces import ConcatCodec, OneOfCodec, TupleCodec
 
 MOVING = load_tree("""
 name: moving
@@ -137,21 +137,3 @@ def test_inferred_trees_fit_their_spaces():
     assert infer_tree(CONCAT_SPACE).root.kind == "product"  # a plain Tuple: the discrete choice and all parameters
     with pytest.raises(TreeSpaceMismatch, match="finite"):
         infer_tree(spaces.Box(-np.inf, np.inf, (2,)))
-
-
-def test_masks_from_vector_info():
-    layout = Layout(THREE)
-    assert layout.mask_slices == {"action": slice(0, 3), "move": slice(3, 5), "shoot": slice(5, 8)}
-    info = {"action_masks": {"action": np.array([[True, False, True], [True, True, True]]),
-                             "_action": np.array([True, False])}}  # fmt: skip
-    masks = layout.masks_from_info(info, 2)
-    assert masks.shape == (2, 8)
-    assert masks[0].tolist() == [True, False, True] + [True] * 5
-    assert masks[1].all()  # env 1 did not report a mask
-    assert layout.masks_from_info({}, 2) is None
-    with pytest.raises(TreeSpaceMismatch, match="'kick', which is not a discrete node"):
-        layout.masks_from_info({"action_masks": {"kick": np.ones((2, 2), bool)}}, 2)
-    with pytest.raises(TreeSpaceMismatch, match="has 2 entries; node 'action' has 3"):
-        layout.masks_from_info({"action_masks": {"action": np.ones((2, 2), bool)}}, 2)
-    with pytest.raises(ValueError, match="masks out every option"):
-        layout.masks_from_info({"action_masks": {"move": np.zeros((2, 2), bool)}}, 2)

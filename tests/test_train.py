@@ -114,14 +114,14 @@ def test_next_step_vector_env_drops_the_reset_transitions():
     assert diagnostics["first_ratio_max_dev"] == 0.0
 
 
-def test_non_box_observations_get_a_clear_error():
-    class DictObs(contextual.TwoLevelConcat):
+def test_observations_without_a_fixed_size_get_a_clear_error():
+    class TextObs(contextual.TwoLevelConcat):
         def __init__(self):
             super().__init__()
-            self.observation_space = spaces.Dict({"x": spaces.Box(0, 1, (2,))})
+            self.observation_space = spaces.Dict({"x": spaces.Box(0, 1, (2,)), "note": spaces.Text(5)})
 
-    with pytest.raises(TypeError, match="FlattenObservation"):
-        hierac.train(contextual.TWO_LEVEL_TREE, DictObs, total_steps=10, verbose=0)
+    with pytest.raises(TypeError, match=r"observation\['note'\] is Text\(.*ObservationWrapper"):
+        hierac.train(contextual.TWO_LEVEL_TREE, TextObs, total_steps=10, verbose=0)
 
 
 def test_save_and_load_give_the_same_greedy_actions(tmp_path):

@@ -130,7 +130,7 @@ class BaselineAgent(BaseAgent):
         return out
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """Flatten to (B, obs_size) and apply the observation statistics (if ``norm_obs``)."""
+        """Apply the observation statistics (if ``norm_obs``) to flat ``(B, obs_size)`` rows."""
         obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
         return self.obs_rms.normalize(obs, self.config.obs_clip) if self.config.norm_obs else obs
 
@@ -151,7 +151,7 @@ class BaselineAgent(BaseAgent):
     def act_batch(self, obs, masks, deterministic=True):
         """Greedy rows; ``deterministic=False`` acts epsilon-greedily with ``config.epsilon_end``."""
         epsilon = 0.0 if deterministic else self.config.epsilon_end
-        return self.to_rows(*self.explore(self.normalize(obs), masks, epsilon, self.rng))
+        return self.to_rows(*self.explore(self.normalize(self.observations(obs)), masks, epsilon, self.rng))
 
     def state_dict(self) -> dict[str, Any]:
         return {

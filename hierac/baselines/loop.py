@@ -23,6 +23,7 @@ from hierac.baselines.config import BaselineConfig
 from hierac.baselines.core import BaselineAgent, Learner
 from hierac.baselines.replay import ReplayBuffer
 from hierac.config import load_config
+from hierac.masks import METHOD, env_has_mask_method, read_masks
 from hierac.progress import Progress
 from hierac.spaces import Codec
 from hierac.tree import ActionTree
@@ -75,11 +76,13 @@ class OffPolicyTrainer:
     ):
         self.config = cfg = load_config(config, agent_cls.config_cls)
         ready = setup(tree, env, cfg.n_envs, "sync", codec)  # a mismatch stops here
-        self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name = ready
+        self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name, observations = ready
         try:
             if seed is not None:
                 torch.manual_seed(seed)
             self.agent = agent_cls(self.tree, obs_size, cfg, self.codec.name)  # a deeper tree stops here
+            self.agent.observations = observations
+            self.agent.codec = self.codec  # act() answers in the env's own format
         except Exception:
             self.close()
             raise
@@ -93,16 +96,17 @@ class OffPolicyTrainer:
         self.steps = 0
         self._prev_done = np.zeros(self.n, dtype=bool)
         self._diagnostics: dict[str, list[float]] = {key: [] for key in learner_cls.diagnostics}
-        obs, self.info = self.envs.reset(seed=seed)
+        self.mask_method = env_has_mask_method(self.envs)
+        self.raw_obs, self.info = self.envs.reset(seed=seed)  # raw: a Dict observation may carry the mask
         self.envs.action_space.seed(seed)
-        self.obs = self._checked("observation", obs)
+        self.obs = self._checked("observation", self.raw_obs)
 
     def close(self) -> None:
         if self._owns_envs:
             self.envs.close()
 
     def _checked(self, what: str, obs: Any) -> np.ndarray:
-        obs = np.asarray(obs, dtype=np.float32).reshape(self.n, -1)
+        obs = self.agent.observations(obs)
         check_finite(what, obs, self.env_name, self.steps)
         return obs
 
@@ -117,12 +121,12 @@ class OffPolicyTrainer:
         """One epsilon-greedy step of every env; its transitions go to the replay buffer."""
         if self.config.norm_obs:
             self.agent.obs_rms.update(self.obs)
-        masks = self.layout.masks_from_info(self.info, self.n)
+        masks = self._masks()
         discrete, continuous = self.agent.explore(self.agent.normalize(self.obs), masks, epsilon, self.rng)
         actions = self.codec.encode_batch(*self.agent.to_rows(discrete, continuous))
-        obs, reward, terminated, truncated, self.info = self.envs.step(actions)
+        self.raw_obs, reward, terminated, truncated, self.info = self.envs.step(actions)
         check_finite("reward", reward, self.env_name, self.steps)
-        next_obs = self._checked("observation", obs)
+        next_obs = self._checked("observation", self.raw_obs)
         done = terminated | truncated
         # a NEXT_STEP vector env spends the step after an episode end on a reset: not a transition
         valid = ~self._prev_done if self.mode == AutoresetMode.NEXT_STEP else np.ones(self.n, dtype=bool)
@@ -135,19 +139,24 @@ class OffPolicyTrainer:
 
     def _next_states(self, next_obs: np.ndarray, done: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The true next state of each env's transition, and the root options allowed there."""
-        masks = self.layout.masks_from_info(self.info, self.n)
+        masks = self._masks()
         masks = np.ones((self.n, self.agent.n_options), dtype=bool) if masks is None else masks
         if self.mode != AutoresetMode.SAME_STEP or not done.any():
             return next_obs, masks
         # SAME_STEP: next_obs already starts the new episode; the episode's last state is in the infos
         real_next = next_obs.copy()
         real_next[done] = self._checked_final(self.info["final_obs"][done])
-        final_masks = self.layout.masks_from_info(self.info.get("final_info", {}), self.n)
+        final_masks = read_masks(self.layout, self.info.get("final_info", {}), self.n, self.steps)
         masks[done] = True if final_masks is None else final_masks[done]
         return real_next, masks
 
+    def _masks(self) -> np.ndarray | None:
+        """The action masks in force, in every convention the envs give (:func:`hierac.masks.read_masks`)."""
+        method = self.envs.call(METHOD) if self.mask_method else None
+        return read_masks(self.layout, self.info, self.n, self.steps, self.raw_obs, method)
+
     def _checked_final(self, final_obs: np.ndarray) -> np.ndarray:
-        final = np.stack([np.asarray(o, dtype=np.float32).ravel() for o in final_obs])
+        final = np.concatenate([self.agent.observations(o, batched=False) for o in final_obs])
         check_finite("final observation", final, self.env_name, self.steps)
         return final
 
