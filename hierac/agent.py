@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from hierac.config import HPPOConfig
-from hierac.masks import METHOD, env_has_mask_method, read_masks
+from hierac.masks import INFO_KEYS, METHOD, env_has_mask_method, read_masks
 from hierac.normalization import RunningMeanStd
 from hierac.observations import ObsEncoder, batch_of_one
 from hierac.policy import HybridActorCritic
@@ -93,7 +93,8 @@ class BaseAgent:
         (``info["action_masks"]``, per node or flat; ``info["action_mask"]``); a Dict observation's
         ``"action_mask"`` masks too (see :mod:`hierac.masks`). For an env's ``action_masks()`` method, pass
         ``info={"action_masks": env.action_masks()}``."""
-        batched_obs, batched_info = batch_of_one(obs), batch_of_one(info or {})
+        batched_obs = batch_of_one(obs)
+        batched_info = {key: batch_of_one(value) for key, value in (info or {}).items() if key in INFO_KEYS}
         masks = read_masks(self.layout, batched_info, 1, obs=batched_obs)
         discrete, continuous = self.act_batch(batched_obs, masks, deterministic)
         return self.codec.encode(discrete[0], continuous[0])

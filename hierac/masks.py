@@ -29,6 +29,7 @@ from hierac.observations import MASK_KEY
 from hierac.spaces import Layout
 
 METHOD = "action_masks"
+INFO_KEYS = ("action_masks", "_action_masks", "action_mask", "_action_mask")  # what read_masks reads from info
 
 
 class ActionMaskError(ValueError):

@@ -17,6 +17,9 @@ Three conventions are recognised automatically from the env's action space (:fun
 - ``"tuple"``: ``Tuple(Discrete(k), Tuple(Box_1, ..., Box_k))``, one box per option (gym-platform);
 - ``"concat"``: ``Tuple(Discrete(k), Box(m_1 + ... + m_k))``, parameters concatenated in option order
   (gym-hybrid).
+
+A ``Tuple(Discrete(k), ...)`` is read in the two-level conventions for a tree with a discrete root and as the
+canonical space for a tree whose root is a product node.
 """
 
 from __future__ import annotations
