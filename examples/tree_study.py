@@ -31,8 +31,9 @@ from pathlib import Path
 import football_3level
 import numpy as np
 
+from hierac.cells import add_arguments, load_results, options, run_cells
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, Task, cell_path, cell_pool, first_reach, load_cells, run_cell
+from hierac.table import FOOTBALL_HPPO, Task, first_reach, table_cell
 
 ROOT = Path(__file__).resolve().parent.parent
 # Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md). Moving: lr 1e-3 and a bonus on
@@ -78,8 +79,13 @@ def _row(label: str, cells: list[dict], threshold: float) -> str:
     )
 
 
+def _describe(cell: dict) -> str:
+    steps, seconds = cell["curve"][-1]["steps"], cell["train_time"]
+    return f"greedy {cell['eval']['success_rate']:.1%} after {steps:,} steps, {seconds:.0f} s"
+
+
 def write_report(out: Path, names: list[str], command: str, wall: float) -> Path:
-    cells = load_cells(out / "study")
+    cells = load_results(out / "study")
     training = sum(c["train_time"] for c in cells) / 60
     lines = [
         "# Beyond the paper: levels, masks, conditioning", "",
@@ -114,23 +120,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--only", nargs="+", choices=list(COMPARISONS), default=list(COMPARISONS))
     parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per variant (default 3)")
-    parser.add_argument("--jobs", type=int, default=2, help="cells trained in parallel processes (default 2)")
+    add_arguments(parser, jobs=2)
     parser.add_argument("--episodes", type=int, default=500, help="greedy evaluation episodes (default 500)")
     parser.add_argument("--steps", type=int, help="env steps per cell (default: each run's budget; for smoke tests)")
     parser.add_argument("--out", type=Path, default=ROOT / "results", help="output folder (default results/)")
     args = parser.parse_args()
     runs = sorted({run for name in args.only for run in COMPARISONS[name][1].values()})
-    todo = [(run, seed) for seed in range(args.seeds) for run in runs
-            if not cell_path(args.out / "study", run, "hppo", seed).exists()]  # fmt: skip
-    print(f"{len(runs) * args.seeds} cells, {len(todo)} to run", flush=True)
+    todo = [table_cell(run, RUNS[run], "hppo", seed, args.steps or RUNS[run].steps, args.episodes)
+            for seed in range(args.seeds) for run in runs]  # fmt: skip
     start = time.perf_counter()
-    with cell_pool(args.jobs) as pool:
-        futures = [pool.submit(run_cell, run, RUNS[run], "hppo", seed, args.steps or RUNS[run].steps, args.episodes,
-                               str(args.out / "study")) for run, seed in todo]  # fmt: skip
-        for future in futures:
-            cell = future.result()
-            print(f"{cell['task']} seed {cell['seed']}: greedy {cell['eval']['success_rate']:.1%} after "
-                  f"{cell['curve'][-1]['steps']:,} steps, {cell['train_time']:.0f} s", flush=True)  # fmt: skip
+    run_cells(todo, args.out / "study", describe=_describe, **options(args))
     command = "python examples/tree_study.py " + " ".join(sys.argv[1:])
     print(f"wrote {write_report(args.out, args.only, command.strip(), time.perf_counter() - start)}")
     return 0

@@ -7,22 +7,19 @@
 Each cell (task, algorithm, seed) trains with ``hierac.train(..., algo=...)`` for the same env-step budget,
 evaluates the final policy greedily over ``--episodes`` episodes and is written to
 ``<out>/cells/<task>/<algo>_seed<k>.json`` the moment it finishes; a rerun skips finished cells, so an
-interrupted run resumes where it stopped. Then ``<out>/table.md`` (success rate, its SD over seeds, mean
-episode reward, with the paper's figures beside them) and one ``<out>/<task>.png`` of success rate and
-episode reward against env steps per algorithm are written from all finished cells.
+interrupted run resumes where it stopped. Cells run in ``--jobs`` local processes or, with ``--ray [ADDRESS]``,
+as Ray tasks on a local instance or a cluster (:mod:`hierac.cells`). Then ``<out>/table.md`` (success rate,
+its SD over seeds, mean episode reward, with the paper's figures beside them) and one ``<out>/<task>.png`` of
+success rate and episode reward against env steps per algorithm are written from all finished cells.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import multiprocessing
-import os
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +27,7 @@ from typing import Any
 import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
+from hierac.cells import Cell, CellsFailed, add_arguments, load_results, options, run_cells
 from hierac.train import train
 from hierac.tree import ActionTree, load_tree
 
@@ -83,18 +81,8 @@ EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase
 QUICK = {"steps": 4096, "seeds": 1, "episodes": 20}
 
 
-def cell_pool(jobs: int) -> ProcessPoolExecutor:
-    """Worker processes for cells, started with "spawn": a forked child of a process that has already run
-    torch can hang (a worker forked from a pytest process never started its cell)."""
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
-
-
-def cell_path(out: Path, task: str, algo: str, seed: int) -> Path:
-    return out / "cells" / task / f"{algo}_seed{seed}.json"
-
-
-def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int, out: str) -> dict[str, Any]:
-    """Train and evaluate one cell and write its JSON atomically to ``cell_path``; returns the cell."""
+def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int) -> dict[str, Any]:
+    """Train and evaluate one cell (task, algorithm, seed): its config, training time, evaluations and curve."""
     hppo = algo == "hppo"
     config = task.hppo if hppo else BASELINE_TABLE
     start = time.perf_counter()
@@ -106,14 +94,21 @@ def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episo
     stochastic = agent.evaluate(task.env, episodes=episodes, seed=20_000 + seed, deterministic=False)
     keys = ("steps", "time", "episodes", "success_rate", "return_mean")
     curve = [{k: m.get(k, math.nan) for k in keys} for m in agent.history]
-    cell = {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "config": config, "train_time": train_time,
+    return {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "config": config, "train_time": train_time,
             "eval": stats, "eval_stochastic": stochastic, "curve": curve}  # fmt: skip
-    path = cell_path(Path(out), task_name, algo, seed)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(cell, allow_nan=True))
-    os.replace(tmp, path)
-    return cell
+
+
+def table_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int) -> Cell:
+    """The cell of :func:`run_cell`, stored as ``cells/<task>/<algo>_seed<seed>.json``."""
+    kwargs = {"task_name": task_name, "task": task, "algo": algo, "seed": seed, "steps": steps, "episodes": episodes}
+    return Cell((task_name, f"{algo}_seed{seed}"), run_cell, kwargs)
+
+
+def describe(cell: dict[str, Any]) -> str:
+    """A finished cell in one line: greedy success, reward, training time."""
+    rate = cell["eval"]["success_rate"]
+    return (f"success {_fmt(None if rate is None else 100 * rate)}%, reward {cell['eval']['mean_return']:.3f}, "
+            f"{cell['train_time']:.0f} s")  # fmt: skip
 
 
 def first_reach(curve: list[dict[str, float]], rate: float) -> tuple[float, float] | None:
@@ -123,10 +118,6 @@ def first_reach(curve: list[dict[str, float]], rate: float) -> tuple[float, floa
         if point.get("episodes", 100) >= 100 and point["success_rate"] >= rate:
             return point["steps"], point["time"]
     return None
-
-
-def load_cells(out: Path) -> list[dict[str, Any]]:
-    return [json.loads(p.read_text()) for p in sorted((out / "cells").glob("*/*.json"))]
 
 
 def _fmt(value: float, spec: str = ".2f") -> str:
@@ -198,7 +189,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, help="seeds per cell, 0..N-1 (default 3; quick: 1)")
     parser.add_argument("--steps", type=int, help="env steps per cell (default: each task's budget)")
     parser.add_argument("--episodes", type=int, help="greedy evaluation episodes per cell (default 500)")
-    parser.add_argument("--jobs", type=int, default=1, help="cells trained in parallel processes (default 1)")
+    add_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results/)")
     args = parser.parse_args(argv)
     defaults = QUICK if args.quick else {"seeds": 3, "episodes": 500}
@@ -206,29 +197,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     episodes = args.episodes or defaults["episodes"]
     if args.quick and args.out == Path("results"):
         args.out = Path("results/quick")
-    todo = [(t, a, s, args.steps or (QUICK["steps"] if args.quick else TASKS[t].steps))
+    todo = [table_cell(t, TASKS[t], a, s, args.steps or (QUICK["steps"] if args.quick else TASKS[t].steps), episodes)
             for t in args.tasks for a in args.algos for s in range(seeds)]  # fmt: skip
-    pending = [c for c in todo if not cell_path(args.out, *c[:3]).exists()]
-    print(f"{len(todo)} cells, {len(todo) - len(pending)} already done, {len(pending)} to run", flush=True)
     start = time.perf_counter()
-    with cell_pool(args.jobs) as pool:
-        futures = [pool.submit(run_cell, t, TASKS[t], a, s, n, episodes, str(args.out)) for t, a, s, n in pending]
-        for i, future in enumerate(futures, 1):
-            cell = future.result()
-            elapsed = time.perf_counter() - start
-            eta = elapsed / i * (len(futures) - i)
-            rate = cell["eval"]["success_rate"]
-            print(
-                f"[{i}/{len(futures)}] {cell['task']} {LABELS[cell['algo']]} seed {cell['seed']}: success "
-                f"{_fmt(None if rate is None else 100 * rate)}%, reward {cell['eval']['mean_return']:.3f}, "
-                f"{cell['train_time']:.0f} s; elapsed {elapsed / 60:.1f} min, eta {eta / 60:.1f} min",
-                flush=True,
-            )
-    cells = load_cells(args.out)  # the table shows every finished cell, also those of other invocations
+    failed = None
+    try:
+        run_cells(todo, args.out, describe=describe, **options(args))
+    except CellsFailed as exc:  # the table still shows every cell that finished
+        failed = exc
+    except KeyboardInterrupt:
+        return 130
+    results = load_results(args.out)  # every finished cell, also those of other invocations
     command = "python -m hierac.table " + " ".join(argv if argv is not None else sys.argv[1:])
-    table = write_table(cells, args.out, command.strip(), time.perf_counter() - start)
-    plots = write_plots(cells, args.out)
+    table = write_table(results, args.out, command.strip(), time.perf_counter() - start)
+    plots = write_plots(results, args.out)
     print(f"wrote {table} and {len(plots)} plots in {args.out}")
+    if failed is not None:
+        print(f"error: {failed}", file=sys.stderr)
+        return 1
     return 0
 
 

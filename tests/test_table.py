@@ -1,6 +1,10 @@
 """The results-table runner: cells, resume, table.md and plots, on a tiny budget."""
 
 import json
+import os
+import signal
+
+from processes import alive, has_loaded, needs_proc, spawned_workers, start_driver, wait_for
 
 from hierac import table
 
@@ -20,3 +24,20 @@ def test_quick_pipeline_writes_cells_table_and_plots_and_resumes(tmp_path, capsy
     capsys.readouterr()
     assert table.main(argv) == 0  # a rerun finds every cell done
     assert "2 cells, 2 already done, 0 to run" in capsys.readouterr().out
+
+
+@needs_proc
+def test_a_killed_table_run_leaves_no_worker_running(tmp_path):
+    argv = ["-m", "hierac.table", "--tasks", "moving", "--algos", "hppo", "dqn", "--steps", "100000000",
+            "--jobs", "2", "--out", str(tmp_path / "out")]  # fmt: skip
+    driver = start_driver(argv, tmp_path)
+    try:
+        wait_for(lambda: len(spawned_workers(driver.pid)) == 2, 60, "the table's two workers")
+        workers = spawned_workers(driver.pid)
+        wait_for(lambda: all(has_loaded(pid, "libtorch") for pid in workers), 60, "the workers to load torch")
+        os.kill(driver.pid, signal.SIGTERM)  # kill's default signal, to the driver alone
+        driver.wait(30)
+        wait_for(lambda: not any(alive(pid) for pid in workers), 10, f"workers {workers} to end")
+    finally:
+        driver.kill()
+        driver.communicate()
