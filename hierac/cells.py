@@ -257,14 +257,26 @@ class _PoolBackend:
         if self._idle:
             process, conn = self._idle.pop()
         else:
-            conn, child = self._context.Pipe()
-            process = self._context.Process(target=_serve, args=(child,), daemon=True, name=f"cell-worker-{self._next}")
-            process.start()
-            child.close()
+            process, conn = self._start()
         conn.send((cell.fn, dict(cell.kwargs)))
         self._next += 1
         self._busy[self._next] = process, conn
         return self._next
+
+    def _start(self) -> tuple[multiprocessing.process.BaseProcess, Connection]:
+        conn, child = self._context.Pipe()
+        process = self._context.Process(target=_serve, args=(child,), daemon=True, name=f"cell-worker-{self._next}")
+        # one thread per cell, as Ray gives a task of one CPU: jobs processes do not oversubscribe the cores,
+        # and numpy's BLAS sums in the same order as on Ray, so a cell's result is the same to the last bit
+        threads = os.environ.get("OMP_NUM_THREADS")
+        os.environ["OMP_NUM_THREADS"] = threads or "1"
+        try:
+            process.start()
+        finally:
+            if threads is None:
+                del os.environ["OMP_NUM_THREADS"]
+        child.close()
+        return process, conn
 
     def results(self) -> list[tuple[int, bool, str]]:
         """Block until some busy workers answer or die; their cells' outcomes."""

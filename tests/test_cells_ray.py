@@ -1,0 +1,44 @@
+"""The cell runner on a local Ray instance of 2 CPUs: the same results as the local pool, retries, failures."""
+
+import os
+
+import pytest
+
+from hierac.cells import Cell, CellsFailed, run_cells
+from hierac.table import TASKS, table_cell
+
+ray = pytest.importorskip("ray")
+pytestmark = pytest.mark.ray
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray.init(address="local", num_cpus=2, include_dashboard=False, configure_logging=False)
+    yield
+    ray.shutdown()
+
+
+def without_times(cell: dict) -> dict:
+    """A table cell without its wall-clock figures, which differ from run to run."""
+    curve = [{k: v for k, v in point.items() if k != "time"} for point in cell["curve"]]
+    return {**{k: v for k, v in cell.items() if k != "train_time"}, "curve": curve}
+
+
+def test_table_cells_on_ray_equal_those_of_the_local_pool(local_ray, tmp_path):
+    cells = [table_cell("moving", TASKS["moving"], algo, 0, 512, 2) for algo in ("hppo", "dqn")]
+    pool = run_cells(cells, tmp_path / "pool", jobs=2)
+    on_ray = run_cells(cells, tmp_path / "ray", ray=True)
+    assert [without_times(c) for c in on_ray] == [without_times(c) for c in pool]
+    assert (tmp_path / "ray" / "cells" / "moving" / "dqn_seed0.json").exists()
+
+
+def test_failed_cells_on_ray_are_retried_then_reported(local_ray, tmp_path):
+    bad_algo = table_cell("moving", TASKS["moving"], "no_such_algo", 0, 512, 2)
+    cells = [bad_algo, Cell(("crash",), os._exit, {"status": 3})]  # the second ends its Ray worker
+    with pytest.raises(CellsFailed) as info:
+        run_cells(cells, tmp_path, ray=True, retries=1)
+    failures = info.value.failures
+    assert sorted(failures) == ["crash", "moving/no_such_algo_seed0"]
+    assert all(len(errors) == 2 for errors in failures.values())
+    assert "unknown algo 'no_such_algo'" in failures["moving/no_such_algo_seed0"][-1]
+    assert "WorkerCrashedError" in failures["crash"][-1]
