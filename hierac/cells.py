@@ -131,7 +131,7 @@ def run_cells(
     print(f"{len(cells)} cells, {len(cells) - len(pending)} already done, {len(pending)} to run", flush=True)
     if pending:
         try:
-            with _sigterm_exits(), _RayBackend(ray) if ray else _PoolBackend(jobs) as backend:
+            with open_backend(jobs, ray) as backend:
                 failures = _drive(backend, pending, Path(out), retries, describe)
         except KeyboardInterrupt:
             print(f"\ninterrupted: finished cells are kept in {out}; the same command resumes", flush=True)
@@ -139,6 +139,17 @@ def run_cells(
         if failures:
             raise CellsFailed(failures)
     return [json.loads(c.path(out).read_text()) for c in cells]
+
+
+@contextmanager
+def open_backend(jobs: int = 1, ray: bool | str = False) -> Iterator[_PoolBackend | _RayBackend]:
+    """Workers for cells, for callers that decide what to run next from what has finished (``hierac tune``).
+
+    The backend has ``slots`` (cells it runs at once; Ray: no limit), ``submit(cell) -> handle`` and
+    ``results()``, which blocks until some cells have ended and returns ``(handle, ok, text)`` for each: the
+    result's JSON text, or the error. Leaving the block stops whatever still runs; SIGTERM leaves it too."""
+    with _sigterm_exits(), _RayBackend(ray) if ray else _PoolBackend(jobs) as backend:
+        yield backend
 
 
 def _drive(backend: _PoolBackend | _RayBackend, pending: list[Cell], out: Path, retries: int,

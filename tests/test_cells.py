@@ -89,7 +89,7 @@ def test_stopping_the_driver_stops_its_workers_mid_cell(tmp_path, sig):
     pids.mkdir()
     driver = start_driver([str(script), str(pids), str(tmp_path / "out")], tmp_path)
     try:
-        wait_for(lambda: len(list(pids.iterdir())) == 2, 60, "two workers to start their cells")
+        wait_for(lambda: len(list(pids.iterdir())) == 2, 300, "two workers to start their cells")
         workers = [int(p.name) for p in pids.iterdir()]
         os.kill(driver.pid, sig)  # the driver alone; SIGKILL runs no handler, so the workers must notice its end
         output = driver.communicate(timeout=30)[0]

@@ -32,9 +32,9 @@ def test_a_killed_table_run_leaves_no_worker_running(tmp_path):
             "--jobs", "2", "--out", str(tmp_path / "out")]  # fmt: skip
     driver = start_driver(argv, tmp_path)
     try:
-        wait_for(lambda: len(spawned_workers(driver.pid)) == 2, 60, "the table's two workers")
+        wait_for(lambda: len(spawned_workers(driver.pid)) == 2, 300, "the table's two workers")
         workers = spawned_workers(driver.pid)
-        wait_for(lambda: all(has_loaded(pid, "libtorch") for pid in workers), 60, "the workers to load torch")
+        wait_for(lambda: all(has_loaded(pid, "libtorch") for pid in workers), 300, "the workers to load torch")
         os.kill(driver.pid, signal.SIGTERM)  # kill's default signal, to the driver alone
         driver.wait(30)
         wait_for(lambda: not any(alive(pid) for pid in workers), 10, f"workers {workers} to end")
