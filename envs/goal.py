@@ -225,7 +225,9 @@ class GoalEnv(_GoalBase):
 
     Terminated on a goal (``info["success"] = True``), when the keeper catches the ball (within 2), when the
     ball leaves the field, and on the 100th step (gym-goal's ``max_time``: it acts no more, reward as for a
-    loss); the registration's ``TimeLimit`` also sets ``truncated`` on that step.
+    loss); the registration's ``TimeLimit`` also sets ``truncated`` on that step. As in gym-goal, the net is
+    checked only where the ball is after each frame: a ball faster than the net's depth (2.44 per frame, the
+    ball's cap is 2.7) can pass it between two frames and count as out, not as a goal.
 
     ## Arguments
 
