@@ -3,11 +3,11 @@
     python benchmarks/literature.py --tasks hard_move hard_move_factored --algos hppo --seeds 1 --steps 100000
     python benchmarks/literature.py                 # every task and algorithm at the published budgets
 
-Each cell (task, algorithm, seed) trains and evaluates through ``hierac.table.run_cell`` (greedy evaluation
-over ``--episodes`` episodes) and is written to ``<out>/cells/<task>/<algo>_seed<k>.json`` the moment it
-finishes; a rerun skips finished cells. Then ``<out>.md`` (``results/benchmarks.md``) is written from every
-finished cell,
-with the published figures beside them. H-PPO runs with the shipped defaults (``HPPOConfig()``).
+Each cell (task, algorithm, seed) is the results table's (``hierac.table.table_cell``: train, then evaluate
+greedily over ``--episodes`` episodes), run by ``hierac.cells.run_cells`` (``--jobs``, ``--ray``) and written
+to ``<out>/cells/<task>/<algo>_seed<k>.json`` the moment it finishes; a rerun skips finished cells. Then
+``<out>.md`` (``results/benchmarks.md``) is written from every finished cell, with the published figures
+beside them. H-PPO runs with the shipped defaults (``HPPOConfig()``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from hierac.table import Task, cell_path, load_cells, run_cell
+from hierac.cells import CellsFailed, add_arguments, load_results, options, run_cells
+from hierac.table import Task, describe, table_cell
 
 # Published end-of-training figures (success rate; Platform: episode return, at most 1), by source:
 # MP-DQN (Bester et al. 2019, parameters started at hand-set values with --initialise-params, 20,000 episodes);
@@ -96,17 +97,22 @@ def main() -> None:
     parser.add_argument("--steps", type=int, help="env steps per cell (default: each task's published budget)")
     parser.add_argument("--episodes", type=int, default=500, help="greedy evaluation episodes (default 500)")
     parser.add_argument("--out", type=Path, default=Path("results/benchmarks"), help="output folder")
+    add_arguments(parser)
     args = parser.parse_args()
-    for name in args.tasks:
-        task = TASKS[name]
-        for algo in args.algos:
-            for seed in range(args.seeds):
-                if cell_path(args.out, name, algo, seed).exists():
-                    continue
-                cell = run_cell(name, task, algo, seed, args.steps or task.steps, args.episodes, str(args.out))
-                print(f"{name} {algo} seed {seed}: success {cell['eval']['success_rate']:.3f}", flush=True)
-    command = "python " + " ".join(sys.argv)
-    print(write_report(load_cells(args.out), args.out, command))
+    cells = [
+        table_cell(name, TASKS[name], algo, seed, args.steps or TASKS[name].steps, args.episodes)
+        for name in args.tasks
+        for algo in args.algos
+        for seed in range(args.seeds)
+    ]
+    failed = None
+    try:
+        run_cells(cells, args.out, describe=describe, **options(args))
+    except CellsFailed as error:  # the report still shows every cell that finished
+        failed = error
+    print(write_report(load_results(args.out), args.out, "python " + " ".join(sys.argv)))
+    if failed is not None:
+        raise SystemExit(str(failed))
 
 
 if __name__ == "__main__":
