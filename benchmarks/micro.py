@@ -6,7 +6,7 @@
   against a torch forward pass of the same policy (``policy(obs, ...)`` under ``torch.no_grad``);
 - one step of 8 CartPole-v1 envs: ``hierac.vector.SameStepSyncVectorEnv`` against gymnasium's
   ``SyncVectorEnv`` in SAME_STEP mode (the same results; tests/test_vector.py checks it);
-- gradient clipping of the CartPole policy: ``hierac.hppo.clip_grad_norm`` against
+- gradient clipping of the CartPole policy: ``hierac.nn.clip_grad_norm`` against
   ``torch.nn.utils.clip_grad_norm_(foreach=True)``.
 
 All with ``torch.set_num_threads(1)``, as hierac trains.
@@ -24,7 +24,7 @@ import torch
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import hierac
-from hierac.hppo import clip_grad_norm
+from hierac.nn import clip_grad_norm
 from hierac.vector import SameStepSyncVectorEnv
 
 ENV_ID = "CartPole-v1"
@@ -73,7 +73,7 @@ def main() -> None:
     params = list(policy.parameters())
     for p in params:
         p.grad = torch.randn_like(p)
-    rows.append(("hierac.hppo.clip_grad_norm", per_call_us(lambda: clip_grad_norm(params, 0.5))))
+    rows.append(("hierac.nn.clip_grad_norm", per_call_us(lambda: clip_grad_norm(params, 0.5))))
     rows.append(("torch clip_grad_norm_(foreach)",
                  per_call_us(lambda: torch.nn.utils.clip_grad_norm_(params, 0.5, foreach=True))))  # fmt: skip
 

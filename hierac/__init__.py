@@ -9,14 +9,22 @@ print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
 from hierac.agent import AGENTS, Agent, BaseAgent, load_agent, register_agent
 from hierac.bundled import bundled_trees
 from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
+from hierac.errors import (
+    ActionMaskError,
+    MissingDependency,
+    NonFiniteError,
+    ObservationSpaceError,
+    SeamWarning,
+    TreeError,
+    TreeSpaceMismatch,
+)
 from hierac.heads import HEADS, Head, register_head
 from hierac.hppo import compute_gae
 from hierac.inference import infer_tree
 from hierac.policy import HybridActorCritic
-from hierac.spaces import CODECS, Codec, TreeSpaceMismatch, make_codec
+from hierac.spaces import CODECS, Codec, make_codec
 from hierac.train import Trainer, train
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, SeamWarning, TreeError, load_tree
-from hierac.vector import NonFiniteError
+from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, load_tree
 
 __version__ = "0.1.0"
 
@@ -25,6 +33,7 @@ __all__ = [
     "CODECS",
     "HEADS",
     "PAPER_HIDDEN_SIZES",
+    "ActionMaskError",
     "ActionTree",
     "Agent",
     "BaseAgent",
@@ -34,7 +43,9 @@ __all__ = [
     "HPPOConfig",
     "Head",
     "HybridActorCritic",
+    "MissingDependency",
     "NonFiniteError",
+    "ObservationSpaceError",
     "ProductNode",
     "SeamWarning",
     "Trainer",

@@ -39,6 +39,8 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
+from hierac.errors import CellsFailed
+
 RETRIES = 1  # extra attempts for a cell whose function raised or whose worker died
 PR_SET_PDEATHSIG = 1  # prctl(2) option: the signal a process gets when its parent ends (Linux)
 RAY_HINT = 'running cells on Ray needs Ray: pip install "hierac[ray]"'
@@ -65,17 +67,6 @@ class Cell:
         """The cell's JSON file in the sweep folder ``out``."""
         *folders, last = self.parts
         return Path(out, "cells", *folders, f"{last}.json")
-
-
-class CellsFailed(RuntimeError):
-    """Cells that failed every attempt: ``failures`` maps each cell's name to its attempts' errors."""
-
-    def __init__(self, failures: dict[str, list[str]]):
-        self.failures = failures
-        lines = [f"{len(failures)} cell(s) failed every attempt:"]
-        for name, errors in failures.items():
-            lines.append(f"- {name} ({len(errors)} attempts); last error:\n{errors[-1].rstrip()}")
-        super().__init__("\n".join(lines))
 
 
 def load_results(out: str | Path) -> list[dict[str, Any]]:

@@ -30,15 +30,11 @@ import hierac
 import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
 from hierac.baselines import BASELINES
 from hierac.bundled import bundled_tree_name, bundled_trees
-from hierac.plot import MissingDependency
+from hierac.errors import MissingDependency, NonFiniteError, UsageError
 from hierac.runs import AGENT, CHECKPOINT, RunFolder
-from hierac.vector import NonFiniteError, observation_encoder
+from hierac.vector import observation_encoder
 
 DEFAULT_STEPS = 200_000
-
-
-class UsageError(Exception):
-    """A mistake the user can fix: :func:`main` prints it as one line and exits 2."""
 
 
 USER_ERRORS = (

@@ -18,6 +18,7 @@ import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
+from hierac.nn import init_layer, numpy_view
 from hierac.tree import NodeInfo
 
 MASKED_LOGIT = -1e8  # logit of a masked option: probability exactly 0 in float32, so no entropy either
@@ -26,19 +27,6 @@ _LOG_2PI_OVER_PI = math.log(2.0)  # von Mises normaliser 2*pi, less the log-Jaco
 
 # (x (B, in_dim) float32, mask (B, k) bool or None, deterministic, rng) -> the chosen actions, batch first
 Sampler = Callable[[np.ndarray, "np.ndarray | None", bool, np.random.Generator], np.ndarray]
-
-
-def init_layer(layer: nn.Linear, gain: float) -> nn.Linear:
-    """Orthogonal weights with the given gain, zero bias (PPO details #2)."""
-    nn.init.orthogonal_(layer.weight, gain)
-    nn.init.zeros_(layer.bias)
-    return layer
-
-
-def numpy_view(layer: nn.Linear) -> tuple[np.ndarray, np.ndarray]:
-    """``(W.T, b)`` as numpy views of the layer's parameters, so ``x @ W.T + b`` is the layer. Views, not
-    copies: they follow optimiser steps and ``load_state_dict``, which update parameters in place."""
-    return layer.weight.detach().numpy().T, layer.bias.detach().numpy()
 
 
 class Head(nn.Module):

@@ -14,8 +14,9 @@ import numpy as np
 import torch
 
 from hierac.config import HPPOConfig
+from hierac.errors import NonFiniteError
+from hierac.nn import clip_grad_norm
 from hierac.policy import HybridActorCritic
-from hierac.vector import NonFiniteError
 
 
 class Batch(NamedTuple):
@@ -117,18 +118,6 @@ def hppo_loss(
             "ratio_max_dev": deviation.abs().max(),
         }
     return loss, diagnostics
-
-
-def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
-    """Scale the gradients so that their global L2 norm is at most ``max_norm``; returns the norm before.
-    ``torch.nn.utils.clip_grad_norm_`` computes the same; this one-norm-over-a-concatenation version takes
-    half its time on these small networks (``python benchmarks/micro.py``: 116 against 224 us, CartPole policy)."""
-    grads = [p.grad for p in params if p.grad is not None]
-    norm = torch.linalg.vector_norm(torch.cat([g.reshape(-1) for g in grads]))
-    scale = (max_norm / (norm + 1e-6)).clamp(max=1.0)
-    for g in grads:
-        g.mul_(scale)
-    return norm
 
 
 def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float = 0.0) -> torch.Tensor:

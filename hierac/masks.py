@@ -25,15 +25,12 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import VectorEnv
 
+from hierac.errors import ActionMaskError
 from hierac.observations import MASK_KEY
 from hierac.spaces import Layout
 
 METHOD = "action_masks"
 INFO_KEYS = ("action_masks", "_action_masks", "action_mask", "_action_mask")  # what read_masks reads from info
-
-
-class ActionMaskError(ValueError):
-    """An env's action mask has the wrong shape or masks out every option of a node it can reach."""
 
 
 def env_has_mask_method(envs: VectorEnv) -> bool:

@@ -25,14 +25,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from hierac.errors import ObservationSpaceError
+
 ONE_HOT_MAX = 32  # a Discrete part with more values than this is a scaled scalar (see the module docstring)
 MASK_KEY = "action_mask"  # a Dict observation's mask entry (PettingZoo classic)
 
 Part = dict[str, Any]  # {"path": [keys...], "kind": "box" | "one_hot" | "scalar", "size": int, "n": [...], ...}
-
-
-class ObservationSpaceError(TypeError):
-    """An observation space hierac cannot flatten; the message names the place in the space."""
 
 
 def plan(space: gym.Space) -> list[Part]:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import networkx as nx
 import numpy as np
 
+from hierac.errors import MissingDependency
 from hierac.runs import read_metrics
 from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, ProductNode, child_nodes, load_tree
 
@@ -26,10 +27,6 @@ if TYPE_CHECKING:
 KIND_COLOURS = {"discrete": "#dbe8f6", "continuous": "#fde3c8", "product": "#dcf0d8", "none": "#eeeeee"}
 KIND_EDGES = {"discrete": "#3a6ea5", "continuous": "#c8732a", "product": "#3f8a3a", "none": "#999999"}
 _SEED_SUFFIX = re.compile(r"[_\-.]?seed[_\-]?\d+$")
-
-
-class MissingDependency(ImportError):
-    """An optional dependency needed for this feature is not installed; the message says how to install it."""
 
 
 def _figure(width: float, height: float) -> Figure:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -10,12 +9,10 @@ import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS, init_layer, numpy_view
+from hierac.heads import HEADS
+from hierac.nn import MLP, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
-
-_ACTIVATIONS = {"tanh": torch.tanh, "relu": torch.relu}
-_NUMPY_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
 
 
 class PolicyOutput(NamedTuple):
@@ -25,41 +22,6 @@ class PolicyOutput(NamedTuple):
     entropy: torch.Tensor | None  # (B, n_heads); None when not asked for
     active: torch.Tensor  # (B, n_heads) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
-
-
-class MLP(nn.Module):
-    """Hidden layers only (orthogonal init, gain sqrt 2); the output width is ``sizes[-1]`` (or ``in_dim``).
-
-    The forward calls the functional ops directly instead of one submodule per layer: at rollout batch sizes
-    the per-module call overhead is most of the cost (measured with benchmarks/throughput.py --profile).
-    """
-
-    def __init__(self, in_dim: int, sizes: tuple[int, ...], activation: str):
-        super().__init__()
-        self.layers = nn.ModuleList()
-        for size in sizes:
-            self.layers.append(init_layer(nn.Linear(in_dim, size), 2**0.5))
-            in_dim = size
-        self.activation_name = activation
-        self.activation = _ACTIVATIONS[activation]
-        self.out_dim = in_dim
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        for layer in self.layers:
-            x = self.activation(nn.functional.linear(x, layer.weight, layer.bias))
-        return x
-
-    def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
-        """The same MLP as a numpy function, on views of the weights."""
-        layers = [numpy_view(layer) for layer in self.layers]
-        activation = _NUMPY_ACTIVATIONS[self.activation_name]
-
-        def forward(x: np.ndarray) -> np.ndarray:
-            for weight, bias in layers:
-                x = activation(x @ weight + bias)
-            return x
-
-        return forward
 
 
 class HybridActorCritic(nn.Module):

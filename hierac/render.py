@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 from hierac.agent import BaseAgent, load_agent
-from hierac.plot import MissingDependency
+from hierac.errors import MissingDependency
 from hierac.spaces import Layout
 
 CAPTION_PAD = 5  # pixels around the caption text

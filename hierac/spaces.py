@@ -31,13 +31,10 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector.utils import concatenate, create_empty_array
 
+from hierac.errors import TreeSpaceMismatch
 from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, ProductNode, node_space
 
 _EMPTY = np.zeros(0, dtype=np.float32)
-
-
-class TreeSpaceMismatch(ValueError):
-    """The action tree does not fit the env's action space; the message names the node and both shapes."""
 
 
 class Layout:

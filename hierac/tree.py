@@ -45,17 +45,10 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from hierac.bundled import bundled_tree_name, bundled_tree_text, bundled_trees
+from hierac.errors import SeamWarning, TreeError
 
 Conditioning = Literal["none", "parent"]
 FULL_TURNS = (2 * math.pi, 360.0)  # the span of an angle's bounds in radians or in degrees
-
-
-class TreeError(ValueError):
-    """A tree that cannot be loaded: each line names the path in the tree and what was expected."""
-
-
-class SeamWarning(UserWarning):
-    """A parameter spans one full turn but is drawn from a Gaussian, whose mean has a seam where low meets high."""
 
 
 def _check_bounds(bounds: tuple[float, float]) -> tuple[float, float]:

@@ -13,8 +13,9 @@ import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import concatenate, iterate
 
+from hierac.errors import NonFiniteError, ObservationSpaceError
 from hierac.inference import infer_tree
-from hierac.observations import ObsEncoder, ObservationSpaceError
+from hierac.observations import ObsEncoder
 from hierac.spaces import Codec, make_codec
 from hierac.tree import ActionTree, load_tree
 
@@ -65,10 +66,6 @@ def observation_encoder(space: gym.Space, env: str) -> ObsEncoder:
         return ObsEncoder.for_space(space)
     except ObservationSpaceError as exc:
         raise ObservationSpaceError(f"env {env!r}: {exc}") from None
-
-
-class NonFiniteError(ValueError):
-    """An observation, reward or loss is NaN or infinite; training stops instead of learning from it."""
 
 
 def env_name(env: EnvLike) -> str:

@@ -24,18 +24,16 @@ from hierac.agent import BaseAgent
 from hierac.baselines.config import BaselineConfig
 from hierac.baselines.discretise import two_level_options
 from hierac.baselines.replay import Batch
-from hierac.heads import init_layer
-from hierac.hppo import clip_grad_norm
+from hierac.errors import NonFiniteError
+from hierac.nn import MLP, clip_grad_norm, init_layer
 from hierac.normalization import RunningMeanStd
-from hierac.policy import MLP
 from hierac.tree import ActionTree, load_tree
-from hierac.vector import NonFiniteError
 
 # networks ---------------------------------------------------------------------------------------------
 
 
 class Network(nn.Module):
-    """The hidden layers of ``config`` (:class:`hierac.policy.MLP`, orthogonal init) and a linear output layer,
+    """The hidden layers of ``config`` (:class:`hierac.nn.MLP`, orthogonal init) and a linear output layer,
     optionally squashed by tanh into ``[-1, 1]``."""
 
     def __init__(self, in_dim: int, out_dim: int, config: BaselineConfig, out_gain: float = 1.0, tanh: bool = False):
