@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import pickle
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -18,7 +19,7 @@ from hierac.masks import INFO_KEYS, METHOD, env_has_mask_method, read_masks
 from hierac.normalization import RunningMeanStd
 from hierac.observations import ObsEncoder, batch_of_one
 from hierac.policy import HybridActorCritic
-from hierac.spaces import CODECS, Codec, Layout, make_codec
+from hierac.spaces import Codec, Layout, codec_class, make_codec
 from hierac.tree import ActionTree, load_tree
 from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
 
@@ -72,7 +73,7 @@ class BaseAgent:
         self.layout = Layout(tree)
         self.history: list[dict[str, float]] = []  # per-update training metrics, filled by the trainer
         self.rng = np.random.default_rng()  # stochastic actions; trainers and evaluate(seed=...) seed it
-        codec_cls = CODECS[codec]
+        codec_cls = codec_class(codec)
         self.codec = codec_cls(tree, codec_cls.space_for(tree))
         # raw observations -> (B, obs_size) rows; a Box by default, the env's own once trained or loaded
         self.observations = ObsEncoder([{"path": [], "kind": "box", "size": obs_size}])
@@ -232,17 +233,45 @@ class Agent(BaseAgent):
         return agent
 
 
-def load_agent(path: str | Path) -> Agent:
-    """Load an agent saved by :meth:`Agent.save`. Uses ``torch.load(weights_only=True)``: no code runs."""
+def load_state(path: str | Path, fmt: str, what: str) -> dict[str, Any]:
+    """The dict of ``format`` ``fmt`` saved at ``path`` by hierac, read with ``torch.load(weights_only=True)``
+    (no code runs).
+
+    Raises:
+        FileNotFoundError: no file at ``path``.
+        ValueError: the file is not a ``what`` (not a torch file, or another format), naming the file.
+    """
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"agent file not found: {path}")
-    state = torch.load(path, weights_only=True, map_location="cpu")
-    if not isinstance(state, dict) or state.get("format") != FORMAT:
-        raise ValueError(f"{path} is not a hierac agent file (expected format {FORMAT!r})")
-    if state["algo"] not in AGENTS:
-        raise ValueError(f"{path} holds an agent of unknown algorithm {state['algo']!r}; known: {sorted(AGENTS)}")
-    agent = AGENTS[state["algo"]].from_state_dict(state)
+        raise FileNotFoundError(f"{what} not found: {path}")
+    try:
+        state = torch.load(path, weights_only=True, map_location="cpu")
+    # what torch.load raises on other files: text (KeyError), empty (EOFError), other pickles (UnpicklingError),
+    # other zip archives (RuntimeError)
+    except (pickle.UnpicklingError, RuntimeError, EOFError, KeyError, ValueError) as exc:
+        reason = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{path} is not a {what}: torch cannot read it ({reason})") from None
+    found = state.get("format") if isinstance(state, dict) else type(state).__name__
+    if found != fmt:
+        raise ValueError(f"{path} is not a {what}: expected format {fmt!r}, found {found!r}")
+    return state
+
+
+def load_agent(path: str | Path) -> BaseAgent:
+    """Load an agent saved by :meth:`BaseAgent.save` (H-PPO's :class:`Agent` or a baseline's).
+    Uses ``torch.load(weights_only=True)``: no code runs.
+
+    Raises:
+        FileNotFoundError: no file at ``path``.
+        ValueError: the file is not a hierac agent file, or a damaged one, naming the file.
+    """
+    state = load_state(path, FORMAT, "hierac agent file")
+    if state.get("algo") not in AGENTS:
+        raise ValueError(f"{path} holds an agent of unknown algorithm {state.get('algo')!r}; known: {sorted(AGENTS)}")
+    try:
+        agent = AGENTS[state["algo"]].from_state_dict(state)
+    except (KeyError, TypeError, RuntimeError) as exc:  # a missing entry, or weights of other shapes
+        raise ValueError(f"{path} is a damaged hierac agent file: {type(exc).__name__}: {exc}") from None
     if "observations" in state:  # files written before observations beyond a Box read a Box
         agent.observations = ObsEncoder(state["observations"])
     return agent

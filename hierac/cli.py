@@ -28,10 +28,11 @@ import yaml
 
 import hierac
 import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
+from hierac.agent import load_state
 from hierac.baselines import BASELINES
 from hierac.bundled import bundled_tree_name, bundled_trees
-from hierac.errors import MissingDependency, NonFiniteError, UsageError
-from hierac.runs import AGENT, CHECKPOINT, RunFolder
+from hierac.errors import MissingDependency, NonFiniteError, ResumeMismatch, UsageError
+from hierac.runs import AGENT, CHECKPOINT, CHECKPOINT_FORMAT, RunFolder
 from hierac.vector import observation_encoder
 
 DEFAULT_STEPS = 200_000
@@ -42,6 +43,7 @@ USER_ERRORS = (
     hierac.TreeError,
     hierac.TreeSpaceMismatch,
     NonFiniteError,
+    ResumeMismatch,
     FileNotFoundError,
     FileExistsError,
     MissingDependency,
@@ -162,7 +164,7 @@ def _load_agent(path: Path) -> hierac.BaseAgent:
     try:
         if path.name != CHECKPOINT:
             return hierac.load_agent(path)
-        state = torch.load(path, weights_only=True, map_location="cpu")["agent"]
+        state = load_state(path, CHECKPOINT_FORMAT, "hierac training checkpoint")["agent"]
         return hierac.AGENTS[state["algo"]].from_state_dict(state)
     except (ValueError, KeyError, TypeError, RuntimeError, EOFError, pickle.UnpicklingError) as exc:
         raise UsageError(f"cannot load an agent from {path}: {one_line(exc)}") from None

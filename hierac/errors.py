@@ -31,6 +31,10 @@ class NonFiniteError(ValueError):
     """An observation, reward or loss is NaN or infinite; training stops instead of learning from it."""
 
 
+class ResumeMismatch(ValueError):
+    """A run folder resumed with another tree, config or env than it was started with; the message names each."""
+
+
 class MissingDependency(ImportError):
     """An optional dependency needed for this feature is not installed; the message says how to install it."""
 

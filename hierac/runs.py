@@ -19,14 +19,15 @@ import math
 from pathlib import Path
 from typing import Any
 
-import torch
 import yaml
 from pydantic import BaseModel
 
-from hierac.agent import atomic_save
+from hierac.agent import atomic_save, load_state
+from hierac.errors import ResumeMismatch
 from hierac.tree import ActionTree, load_tree
 
 CHECKPOINT = "checkpoint.pt"
+CHECKPOINT_FORMAT = "hierac-checkpoint/1"
 AGENT = "agent.pt"
 
 
@@ -65,6 +66,26 @@ class RunFolder:
         config = yaml.safe_load((self.path / "config.yaml").read_text())
         return load_tree(self.path / "tree.yaml"), config, meta
 
+    def check_resumable(self, tree: ActionTree, config: BaseModel, env: str) -> None:
+        """Refuse to continue this run with another tree, config or env than it was started with.
+
+        Raises:
+            ResumeMismatch: naming each difference, the run's value and the given one.
+        """
+        saved_tree, saved_config, meta = self.read()
+        given = config.model_dump(mode="json")
+        saved = type(config).model_validate(saved_config).model_dump(mode="json")  # defaults filled in, as given
+        differences = [f"config {key}: {saved.get(key)!r} in the run, {given.get(key)!r} given"
+                       for key in given if saved.get(key) != given.get(key)]  # fmt: skip
+        differences += tree_differences(saved_tree, tree)
+        if meta.get("env") != env:
+            differences.append(f"env: {meta.get('env')!r} in the run, {env!r} given")
+        if differences:
+            raise ResumeMismatch(
+                f"cannot resume {self.path} with other settings than it was started with (drop the arguments to "
+                "use the run's own, or start a new run):\n" + "\n".join(f"  {d}" for d in differences)
+            )
+
     def save_checkpoint(self, state: dict[str, Any]) -> None:
         atomic_save(state, self.checkpoint)
 
@@ -74,7 +95,7 @@ class RunFolder:
             stale.unlink()
         if not self.checkpoint.is_file():
             raise FileNotFoundError(f"{self.path} has no {CHECKPOINT} to resume from")
-        return torch.load(self.checkpoint, weights_only=True, map_location="cpu")
+        return load_state(self.checkpoint, CHECKPOINT_FORMAT, "hierac training checkpoint")
 
     def append_metrics(self, metrics: dict[str, Any]) -> None:
         """One CSV row; the first row's keys are the header."""
@@ -98,6 +119,23 @@ class RunFolder:
             writer = csv.DictWriter(f, fieldnames=fields)
             writer.writeheader()
             writer.writerows(r for r in rows if int(r["update"]) <= last_update)
+
+
+def _own_fields(node: dict[str, Any]) -> dict[str, Any]:
+    """A dumped node without its subtrees: a mapping of child nodes becomes the list of its keys."""
+    is_children = lambda v: isinstance(v, dict) and all(c is None or isinstance(c, dict) for c in v.values())  # noqa: E731
+    return {key: list(value) if is_children(value) else value for key, value in node.items()}
+
+
+def tree_differences(saved: ActionTree, given: ActionTree) -> list[str]:
+    """Each place where ``given`` differs from ``saved``: the tree's own fields, then each node by its path."""
+    out = [f"tree {key}: {getattr(saved, key)!r} in the run, {getattr(given, key)!r} given"
+           for key in ("name", "conditioning") if getattr(saved, key) != getattr(given, key)]  # fmt: skip
+    nodes = [{info.path: _own_fields(info.node.model_dump(mode="json")) for info in t.nodes} for t in (saved, given)]
+    for path in dict.fromkeys([*nodes[0], *nodes[1]]):
+        if nodes[0].get(path) != nodes[1].get(path):
+            out.append(f"tree node at {path}: {nodes[0].get(path)} in the run, {nodes[1].get(path)} given")
+    return out
 
 
 def _csv_value(value: Any) -> Any:

@@ -24,7 +24,7 @@ canonical space for a tree whose root is a product node.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -84,10 +84,25 @@ class Layout:
         return (2.0 * (np.asarray(value, dtype=np.float32) - low) / (high - low) - 1.0).astype(np.float32)
 
 
-class Codec:
-    """Converts flat rows to env actions and back. Subclasses implement :meth:`encode` and :meth:`decode`."""
+CODECS: dict[str, type[Codec]] = {}
+"""Codec classes by ``name``: every subclass that sets its own ``name`` registers itself when defined, so that an
+agent trained with it is loadable wherever its module has been imported."""
 
-    name = "codec"
+
+class Codec:
+    """Converts flat rows to env actions and back. Subclasses implement :meth:`matches`, :meth:`encode`,
+    :meth:`decode` and :meth:`space_for`, and set a unique ``name`` (saved with agents, found in :data:`CODECS`)."""
+
+    name: ClassVar[str] = "codec"
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "name" not in cls.__dict__:  # an abstract intermediate class, or one that must still be named
+            return
+        known = CODECS.get(cls.name)
+        if known is not None and (known.__module__, known.__qualname__) != (cls.__module__, cls.__qualname__):
+            raise ValueError(f"codec name {cls.name!r} of {cls.__qualname__} is taken by {known.__qualname__}")
+        CODECS[cls.name] = cls  # the same class defined again (a reloaded module) replaces the old one
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         self.tree = tree
@@ -374,7 +389,27 @@ class ConcatCodec(_TwoLevelCodec):
         return self._unparams(action[0], np.split(np.asarray(action[1], dtype=np.float32), self._splits))
 
 
-CODECS: dict[str, type[Codec]] = {c.name: c for c in (OneOfCodec, TupleCodec, ConcatCodec)}
+def codec_class(codec: str | type[Codec]) -> type[Codec]:
+    """The registered codec class of a name, or a codec class itself once checked to be the one its name finds.
+
+    Raises:
+        ValueError: an unknown name, or a class that saved agents could not find again by its name.
+    """
+    if isinstance(codec, str):
+        if codec not in CODECS:
+            raise ValueError(
+                f"unknown codec {codec!r}; known: {sorted(CODECS)} (a Codec subclass with its own name registers "
+                "itself when its module is imported: import that module first)"
+            )
+        return CODECS[codec]
+    if not (isinstance(codec, type) and issubclass(codec, Codec)):
+        raise ValueError(f"codec must be a codec name or a Codec subclass; got {codec!r}")
+    if CODECS.get(codec.name) is not codec:
+        raise ValueError(
+            f"codec class {codec.__qualname__} has no name of its own (it has {codec.name!r}): set a unique "
+            '`name = "..."` on it, so that agents trained with it can be saved and loaded'
+        )
+    return codec
 
 
 def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | None = None) -> Codec:
@@ -388,12 +423,8 @@ def make_codec(tree: ActionTree, space: gym.Space, codec: str | type[Codec] | No
     Raises:
         TreeSpaceMismatch: the space has none of the known shapes, or the tree does not fit it.
     """
-    if isinstance(codec, str):
-        if codec not in CODECS:
-            raise ValueError(f"unknown codec {codec!r}; known: {sorted(CODECS)}")
-        codec = CODECS[codec]
     if codec is not None:
-        return codec(tree, space)
+        return codec_class(codec)(tree, space)
     check_supported(space)
     # a Tuple(Discrete, ...) space is a two-level convention for a discrete root, the canonical space of a product
     order = (OneOfCodec,) if isinstance(tree.root, ProductNode) else (TupleCodec, ConcatCodec, OneOfCodec)

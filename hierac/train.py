@@ -20,12 +20,11 @@ from hierac.config import HPPOConfig, check_node_keys, load_config
 from hierac.masks import METHOD, env_has_mask_method, read_masks
 from hierac.normalization import RunningMeanStd
 from hierac.progress import Progress, TensorBoardLogger
-from hierac.runs import RunFolder
+from hierac.runs import CHECKPOINT_FORMAT, RunFolder
 from hierac.spaces import Codec
 from hierac.tree import ActionTree, warn_unmarked_full_turns
 from hierac.vector import EnvLike, autoreset_mode, check_finite, episode_success, setup
 
-CHECKPOINT_FORMAT = "hierac-checkpoint/1"
 UpdateCallback = Callable[[dict[str, float]], bool | None]
 
 
@@ -332,8 +331,9 @@ def train(
         codec: force an action-space convention (see :data:`hierac.spaces.CODECS`); default: automatic.
         verbose: 0 silent, 1 a progress bar on a terminal and a line every few seconds otherwise.
         run_dir: a folder for the run (tree, config, ``metrics.csv``, checkpoints, final ``agent.pt``).
-        resume: a run folder to continue from its last checkpoint up to ``total_steps``; its tree, config and
-            seed are used unless given.
+        resume: a run folder to continue from its last checkpoint up to ``total_steps``, with its own tree,
+            config and seed when they are not given; a given tree, config or env that differs from the run's is
+            refused (:class:`~hierac.runs.ResumeMismatch`, naming each difference).
         checkpoint_every: updates between checkpoints in the run folder (one is always written at the end).
         on_update: called with each update's metrics; returning False stops training.
         on_episode: called with ``{"env", "return", "length", "success", "steps"}`` for each finished episode.
@@ -345,6 +345,7 @@ def train(
     Raises:
         TreeSpaceMismatch: the tree does not fit the env's action space (before any training).
         NonFiniteError: an observation, reward or loss became NaN or infinite.
+        ResumeMismatch: ``resume`` with another tree, config or env than the run's.
     """
     if algo != "hppo":
         if algo not in BASELINES:
@@ -366,6 +367,7 @@ def train(
     trainer = Trainer(tree, env, seed=seed, config=config, codec=codec, run_dir=run_dir)
     try:
         if state is not None:
+            trainer.folder.check_resumable(trainer.tree, trainer.config, trainer.env_name)
             trainer.load_state_dict(state)
             trainer.folder.truncate_metrics(trainer.update_index)
         elif trainer.folder is not None:
