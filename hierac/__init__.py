@@ -29,6 +29,16 @@ from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, l
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str) -> object:
+    """``hierac.tune`` loads on first use, so that ``import hierac`` needs neither Optuna nor Ray."""
+    if name == "tune":
+        from hierac.tuning import tune
+
+        return tune
+    raise AttributeError(f"module 'hierac' has no attribute {name!r}")
+
+
 __all__ = [
     "AGENTS",
     "CODECS",
@@ -63,4 +73,5 @@ __all__ = [
     "register_agent",
     "register_head",
     "train",
+    "tune",
 ]

@@ -335,7 +335,7 @@ class _RayBackend:
 
     def __enter__(self) -> _RayBackend:
         if not self._ray.is_initialized():
-            self._ray.init(address=self._address, include_dashboard=False, configure_logging=False)
+            self._ray.init(address=self._address, include_dashboard=False)
             self._owns = True
         return self
 

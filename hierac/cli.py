@@ -7,6 +7,7 @@
     hierac tree football_3level --png tree.png
     hierac plot runs/moving_Moving_seed0 runs/moving_Moving_seed1 --out curves.png
     hierac table ...
+    hierac tune ...
 
 Exit codes: 0 success; 2 a usage or input mistake, reported as one line on stderr that says what to fix;
 1 an unexpected error (with its traceback); 130 interrupted (a run folder can then be resumed).
@@ -319,6 +320,13 @@ def cmd_table(argv: Sequence[str]) -> int:
     return int(table.main(list(argv)) or 0)
 
 
+def cmd_tune(argv: Sequence[str]) -> int:
+    """``hierac tune ...``: hand the arguments to the tuner, :func:`hierac.tuning.main`."""
+    from hierac.tuning import main as tune_main
+
+    return int(tune_main(list(argv)) or 0)
+
+
 # the parser
 
 TRAIN_EPILOG = """\
@@ -433,6 +441,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=cmd_plot)
 
     sub.add_parser("table", help="the results-table runner (hierac table --help for its options)", add_help=False)
+    sub.add_parser("tune", help="tune H-PPO's settings on an env with Optuna (hierac tune --help)", add_help=False)
     return parser
 
 
@@ -449,6 +458,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if argv[:1] == ["table"]:
             return cmd_table(argv[1:])
+        if argv[:1] == ["tune"]:
+            return cmd_tune(argv[1:])
         args = build_parser().parse_args(argv)
         return args.handler(args)
     except SystemExit as exc:  # --help and --version exit through argparse

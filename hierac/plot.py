@@ -170,6 +170,26 @@ def plot_groups(groups: dict[str, list[list[dict[str, float]]]], out_png: str | 
     return _save(fig, out_png)
 
 
+def plot_trials(trials: Sequence[tuple[int, float, str]], out_png: str | Path, metric: str, title: str = "") -> Path:
+    """A tuning study's trials: ``(number, value, state)`` with state ``complete`` (the score) or ``pruned``
+    (its last reported training value), and the best score so far."""
+    fig = _figure(7, 3.5)
+    ax = fig.add_subplot()
+    for state, marker, colour in (("complete", "o", "tab:blue"), ("pruned", "x", "tab:grey")):
+        points = [(n, v) for n, v, s in trials if s == state]
+        if points:
+            ax.scatter(*zip(*points), marker=marker, color=colour, label=f"{state} ({len(points)})")
+    done = sorted((n, v) for n, v, s in trials if s == "complete")
+    if done:
+        ax.step([n for n, _ in done], np.maximum.accumulate([v for _, v in done]), where="post", color="tab:orange",
+                label="best so far")  # fmt: skip
+    ax.set(xlabel="trial", ylabel=metric, title=title)
+    if trials:
+        ax.legend(loc="best", fontsize="small")
+    ax.grid(alpha=0.3)
+    return _save(fig, out_png)
+
+
 def _draw_band(ax: Axes, curve: dict[str, np.ndarray], colour: str, label: str) -> None:
     if not len(curve["steps"]):
         return

@@ -1,0 +1,52 @@
+"""hierac tune on a tiny budget: the study on disk, best.yaml, resume, failed trials (needs Optuna)."""
+
+import pytest
+
+from hierac.config import load_config
+from hierac.tuning import tune
+
+optuna = pytest.importorskip("optuna")
+pytestmark = pytest.mark.ray
+
+
+def load_study(out):
+    return optuna.load_study(study_name="hierac-tune", storage=f"sqlite:///{out / 'study.db'}")
+
+
+MOVING = ("moving", "hierac_envs/Moving-v0")
+TINY = {"steps": 1024, "episodes": 2, "config": {"n_envs": 4, "n_steps": 128}}
+
+
+def test_tune_writes_the_study_and_best_yaml_and_resumes(tmp_path, capsys):
+    space = {"learning_rate": {"low": 1.0e-4, "high": 1.0e-3, "log": True}}
+    best = tune(*MOVING, trials=2, out=tmp_path, space=space, **TINY)
+    study = load_study(tmp_path)
+    assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE"]
+    assert study.trials[0].params == {"learning_rate": 3e-4}  # the base config comes first
+    assert load_config(tmp_path / "best.yaml").learning_rate == best["learning_rate"]
+    assert best["learning_rate"] == study.best_params["learning_rate"]
+    assert (tmp_path / "trials.png").stat().st_size > 0
+    assert "| 0 | complete |" in (tmp_path / "summary.md").read_text()
+    capsys.readouterr()
+    tune(*MOVING, trials=3, out=tmp_path, space=space, **TINY)  # one more trial, the first two are kept
+    assert len(load_study(tmp_path).trials) == 3
+    assert "[trial 2, 3/3]" in capsys.readouterr().out
+    with pytest.raises(ValueError, match=r"other settings \(steps\)"):
+        tune(*MOVING, trials=4, out=tmp_path, space=space, **{**TINY, "steps": 2048})
+
+
+def test_failing_trials_are_recorded_with_their_error_and_the_study_goes_on(tmp_path):
+    # 1000 minibatches of a 512-transition batch: the config refuses; a log-std of 1000: the loss is not finite
+    space = {"n_minibatches": {"choices": [4, 1000]}, "init_log_std": {"choices": [0.0, 1000.0]}}
+    tune(*MOVING, trials=4, out=tmp_path, space=space, seed=1, **TINY)  # seed 1: the sampler picks each kind
+    study = load_study(tmp_path)
+    assert len(study.trials) == 4
+    kinds = [(t.params["n_minibatches"], t.params["init_log_std"]) for t in study.trials]
+    assert kinds[0] == (4, 0.0) and (4, 1000.0) in kinds and kinds[-1][0] == 1000
+    for trial in study.trials:
+        if trial.params["n_minibatches"] == 1000:
+            assert trial.state.name == "FAIL" and "smaller than n_minibatches" in trial.user_attrs["error"]
+        elif trial.params["init_log_std"] == 1000.0:
+            assert trial.state.name == "FAIL" and "NonFiniteError" in trial.user_attrs["error"]
+        else:
+            assert trial.state.name == "COMPLETE"
