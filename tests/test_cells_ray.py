@@ -42,3 +42,14 @@ def test_failed_cells_on_ray_are_retried_then_reported(local_ray, tmp_path):
     assert all(len(errors) == 2 for errors in failures.values())
     assert "unknown algo 'no_such_algo'" in failures["moving/no_such_algo_seed0"][-1]
     assert "WorkerCrashedError" in failures["crash"][-1]
+
+
+def test_tune_runs_its_trials_as_ray_tasks(local_ray, tmp_path):
+    pytest.importorskip("optuna")
+    from hierac.tuning import tune
+
+    space = {"learning_rate": {"low": 1.0e-4, "high": 1.0e-3, "log": True}}
+    best = tune("moving", "hierac_envs/Moving-v0", trials=2, steps=1024, episodes=2, out=tmp_path, space=space,
+                config={"n_envs": 4, "n_steps": 128}, jobs=2, ray=True)  # fmt: skip
+    assert best is not None and (tmp_path / "best.yaml").exists()
+    assert "| 1 | complete |" in (tmp_path / "summary.md").read_text()
