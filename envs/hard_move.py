@@ -290,9 +290,10 @@ class HardMoveFactoredEnv(HardMoveEnv):
             )
         fx = fy = 0.0
         for i, ((choice, params), (dx, dy)) in enumerate(zip(action, self._directions, strict=True)):
+            choice = int(choice)  # python numbers from here: numpy scalars compare far slower
             if choice == 1:
-                force = params[0]
-                force = -1.0 if force < -1.0 else (1.0 if force > 1.0 else float(force))
+                force = float(params[0])
+                force = -1.0 if force < -1.0 else (1.0 if force > 1.0 else force)
                 fx += dx * force
                 fy += dy * force
             elif choice != 0:
