@@ -84,7 +84,7 @@ def run_hierac(n_envs: int, steps: int, seed: int, norm_obs: bool, threads: int)
         start, cpu_start = time.perf_counter(), time.process_time()
         trainer.run(steps, verbose=0)
         seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
-        return Result(trainer.steps, seconds, cpu_seconds, trainer.episode_stats()["return_mean"])
+        return Result(trainer.loop.steps, seconds, cpu_seconds, trainer.loop.stats.summary()["return_mean"])
     finally:
         trainer.close()
 
@@ -246,7 +246,7 @@ def print_phase_split(n_envs: int, steps: int, config: dict, seed: int) -> None:
     finally:
         hierac.hppo.update = original_update
         trainer.close()
-    n = trainer.steps
+    n = trainer.loop.steps
     print(f"hierac n_envs {n_envs}, norm_obs={config['norm_obs']}: {n:,} steps in {wall:.2f} s ({n / wall:,.0f}/s)")
     totals["other"] = wall - sum(totals.values())
     for name, seconds in totals.items():
@@ -272,7 +272,7 @@ def profile(args: argparse.Namespace) -> None:
         trainer.close()
     out = io.StringIO()
     pstats.Stats(profiler, stream=out).strip_dirs().sort_stats("tottime").print_stats(args.top)
-    print(f"\ncProfile of Trainer.run ({trainer.steps:,} steps; the profiler slows Python-heavy code most):")
+    print(f"\ncProfile of Trainer.run ({trainer.loop.steps:,} steps; the profiler slows Python-heavy code most):")
     print(out.getvalue())
     print_environment(args)
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import os
 import pickle
 import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -15,28 +14,17 @@ import numpy as np
 import torch
 
 from hierac.config import HPPOConfig
-from hierac.masks import INFO_KEYS, METHOD, env_has_mask_method, read_masks
+from hierac.envloop import EnvLoop
+from hierac.masks import INFO_KEYS, read_masks
+from hierac.nn import torch_threads
 from hierac.normalization import RunningMeanStd
 from hierac.observations import ObsEncoder, batch_of_one
 from hierac.policy import HybridActorCritic
 from hierac.spaces import Codec, Layout, codec_class, make_codec
 from hierac.tree import ActionTree, load_tree
-from hierac.vector import EnvLike, autoreset_mode, check_finite, env_name, episode_success, make_vector_env
+from hierac.vector import EnvLike, env_name, make_vector_env
 
 FORMAT = "hierac-agent/1"
-
-
-@contextmanager
-def torch_threads(n: int) -> Iterator[None]:
-    """``torch.set_num_threads(n)`` inside the block, restored after: the small networks here run fastest on
-    one thread, and extra threads spin against the envs on a loaded machine (measured: evaluation ran 30x
-    slower with torch's default thread count on a busy 2-core machine)."""
-    previous = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
 
 
 def atomic_save(obj: Any, path: str | Path) -> Path:
@@ -130,44 +118,32 @@ class BaseAgent:
                 envs.close()
 
     def _evaluate(self, envs, episodes, deterministic, seed, on_step) -> dict[str, float | None]:
-        n = envs.num_envs
         codec = self.codec_for(envs.single_action_space)
-        mode = autoreset_mode(envs)
+        n = envs.num_envs
         quota = np.full(n, episodes // n) + (np.arange(n) < episodes % n)  # fixed quota: no bias to short ones
         finished = np.zeros(n, dtype=int)
-        ret, length = np.zeros(n), np.zeros(n, dtype=int)
-        prev_done = np.zeros(n, dtype=bool)
-        returns, lengths, successes = [], [], []
-        method = env_has_mask_method(envs)
-        obs, info = envs.reset(seed=seed)
-        step = 0
+        results: list[dict[str, Any]] = []
+
+        def count(episode: dict[str, Any]) -> None:
+            if finished[episode["env"]] < quota[episode["env"]]:
+                results.append(episode)
+                finished[episode["env"]] += 1
+
+        loop = EnvLoop(envs, env_name(envs), self.layout, self.observations, on_episode=count)
+        loop.reset(seed)
         while (finished < quota).any():
-            check_finite("observation", self.observations(obs), env_name(envs), step)
-            masks = read_masks(self.layout, info, n, step, obs, envs.call(METHOD) if method else None)
-            discrete, continuous = self.act_batch(obs, masks, deterministic)
-            obs, reward, terminated, truncated, info = envs.step(codec.encode_batch(discrete, continuous))
-            valid = ~prev_done if mode == gym.vector.AutoresetMode.NEXT_STEP else np.ones(n, dtype=bool)
-            ret += reward * valid
-            length += valid
-            done = (terminated | truncated) & valid
-            success = episode_success(info, done, mode)
-            for i in np.flatnonzero(done & (finished < quota)):
-                returns.append(ret[i])
-                lengths.append(length[i])
-                if success is not None:
-                    successes.append(bool(success[i]))
-                finished[i] += 1
-            ret[done], length[done] = 0.0, 0
-            prev_done = terminated | truncated
-            step += 1
+            discrete, continuous = self.act_batch(loop.raw_obs, loop.masks(), deterministic)
+            step = loop.step(codec.encode_batch(discrete, continuous))
             if on_step is not None:
-                on_step({"obs": obs, "reward": reward, "info": info})
+                on_step({"obs": step.obs, "reward": step.reward, "info": step.info})
+        returns = [episode["return"] for episode in results]
+        successes = [episode["success"] for episode in results if episode["success"] is not None]
         return {
-            "episodes": len(returns),
+            "episodes": len(results),
             "success_rate": float(np.mean(successes)) if successes else None,
             "mean_return": float(np.mean(returns)),
             "std_return": float(np.std(returns)),
-            "mean_length": float(np.mean(lengths)),
+            "mean_length": float(np.mean([episode["length"] for episode in results])),
         }
 
     def state_dict(self) -> dict[str, Any]:

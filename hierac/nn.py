@@ -1,9 +1,10 @@
 """Network pieces every algorithm shares: the hidden-layer MLP, layer initialisation, numpy views of the
-weights for fast acting, and gradient-norm clipping."""
+weights for fast acting, gradient-norm clipping, and torch's thread count."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import torch
@@ -71,3 +72,16 @@ def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
     for g in grads:
         g.mul_(scale)
     return norm
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """``torch.set_num_threads(n)`` inside the block, restored after: the small networks here run fastest on
+    one thread, and extra threads spin against the envs on a loaded machine (measured: evaluation ran 30x
+    slower with torch's default thread count on a busy 2-core machine)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)

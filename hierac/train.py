@@ -4,26 +4,25 @@ from __future__ import annotations
 
 import math
 import time
-from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-from gymnasium.vector import AutoresetMode
 
 from hierac import hppo
-from hierac.agent import Agent, BaseAgent, torch_threads
+from hierac.agent import Agent, BaseAgent
 from hierac.baselines import BASELINES
 from hierac.config import HPPOConfig, check_node_keys, load_config
-from hierac.masks import METHOD, env_has_mask_method, read_masks
+from hierac.envloop import EnvLoop, EpisodeCallback
+from hierac.nn import torch_threads
 from hierac.normalization import RunningMeanStd
 from hierac.progress import Progress, TensorBoardLogger
 from hierac.runs import CHECKPOINT_FORMAT, RunFolder
 from hierac.spaces import Codec
 from hierac.tree import ActionTree, warn_unmarked_full_turns
-from hierac.vector import EnvLike, autoreset_mode, check_finite, episode_success, setup
+from hierac.vector import EnvLike, setup, sized_config
 
 UpdateCallback = Callable[[dict[str, float]], bool | None]
 
@@ -45,7 +44,8 @@ class _Rollout:
         self.truncated = np.zeros(shape, dtype=bool)
         self.done = np.zeros(shape, dtype=np.float32)
         self.valid = np.ones(shape, dtype=bool)
-        self.bootstrap = np.zeros(shape, dtype=np.float32)  # V(final obs) where an episode was truncated
+        self.has_bootstrap = np.zeros(shape, dtype=bool)  # a truncated episode whose final state has its own value
+        self.bootstrap = np.zeros(shape, dtype=np.float32)  # V(final obs) there
 
 
 class Trainer:
@@ -60,46 +60,40 @@ class Trainer:
         config: HPPOConfig | dict | str | Path | None = None,
         codec: str | type[Codec] | None = None,
         run_dir: str | Path | None = None,
+        on_episode: EpisodeCallback | None = None,
+        stop_at_success: float | None = None,
     ):
-        self.config = config = load_config(config)
+        config = load_config(config)
         self.seed = seed
         self.folder = None if run_dir is None else RunFolder(run_dir)
         ready = setup(tree, env, config.n_envs, config.vectorization, codec)  # a mismatch stops here
         self.envs, self._owns_envs, self.tree, self.codec, obs_size, self.env_name, observations = ready
         try:
             check_node_keys(config, list(self.tree.node_index), f"tree {self.tree.name!r}")
-        except ValueError:
-            self.close()
+            warn_unmarked_full_turns(self.tree)
+            self.config = config = sized_config(config, self.envs, self.env_name)
+            if seed is not None:
+                torch.manual_seed(seed)
+            self.agent = Agent(self.tree, obs_size, config, self.codec.name)
+            self.agent.observations = observations
+            self.agent.codec = self.codec  # act() answers in the env's own format
+            self.agent.rng = np.random.default_rng(seed)
+            self.policy = self.agent.policy
+            # fused Adam: one kernel for all parameters (measured ~30% faster per step than the default on CPU)
+            self.optimizer = torch.optim.Adam(
+                self.policy.parameters(), lr=config.learning_rate, eps=config.adam_eps, fused=True
+            )
+            self.buffer = _Rollout(config.n_steps, config.n_envs, obs_size, self.agent)
+            self.return_rms = RunningMeanStd()
+            self.discounted_return = np.zeros(config.n_envs)
+            self.update_index = 0  # updates done so far
+            self.elapsed = 0.0  # training wall time so far, over resumed segments
+            self.loop = EnvLoop(self.envs, self.env_name, self.agent.layout, observations, config.use_action_masks,
+                                on_episode, stop_at_success is not None)  # fmt: skip
+            self.loop.reset(seed)
+        except BaseException:
+            self.close()  # the envs are made: close them even if training never starts
             raise
-        warn_unmarked_full_turns(self.tree)
-        if seed is not None:
-            torch.manual_seed(seed)
-        self.agent = Agent(self.tree, obs_size, config, self.codec.name)
-        self.agent.observations = observations
-        self.agent.codec = self.codec  # act() answers in the env's own format
-        self.mask_method = config.use_action_masks and env_has_mask_method(self.envs)
-        self.agent.rng = np.random.default_rng(seed)
-        self.policy = self.agent.policy
-        # fused Adam: one kernel for all parameters (measured ~30% faster per step than the default on CPU)
-        self.optimizer = torch.optim.Adam(
-            self.policy.parameters(), lr=config.learning_rate, eps=config.adam_eps, fused=True
-        )
-        self.n = self.envs.num_envs
-        self.mode = autoreset_mode(self.envs)
-        self.buffer = _Rollout(config.n_steps, self.n, obs_size, self.agent)
-        self.return_rms = RunningMeanStd()
-        self.discounted_return = np.zeros(self.n)
-        self.steps = 0
-        self.episode_returns: deque[float] = deque(maxlen=100)
-        self.episode_successes: deque[bool] = deque(maxlen=100)
-        self.episodes = 0
-        self.update_index = 0  # updates done so far
-        self.elapsed = 0.0  # training wall time so far, over resumed segments
-        self.on_episode: Callable[[dict[str, Any]], None] | None = None
-        self._ret, self._len = np.zeros(self.n), np.zeros(self.n, dtype=int)
-        self._prev_done = np.zeros(self.n, dtype=bool)
-        self.obs, self.info = self.envs.reset(seed=seed)
-        self.envs.action_space.seed(seed)
 
     def state_dict(self) -> dict[str, Any]:
         """A checkpoint: weights, optimiser, observation and reward statistics, RNG state and counters."""
@@ -107,8 +101,9 @@ class Trainer:
             "format": CHECKPOINT_FORMAT,
             "agent": self.agent.state_dict(),
             "optimizer": self.optimizer.state_dict(),
-            "update": self.update_index, "steps": self.steps, "episodes": self.episodes, "elapsed": self.elapsed,
-            "episode_returns": list(self.episode_returns), "episode_successes": list(self.episode_successes),
+            "update": self.update_index, "steps": self.loop.steps, "episodes": self.loop.stats.episodes,
+            "elapsed": self.elapsed,
+            "episode_returns": list(self.loop.stats.returns), "episode_successes": list(self.loop.stats.successes),
             "return_rms": {k: torch.as_tensor(v) for k, v in self.return_rms.state_dict().items()},
             "torch_rng": torch.get_rng_state(),
             "numpy_rng": self.agent.rng.bit_generator.state,
@@ -126,34 +121,26 @@ class Trainer:
         self.agent.obs_rms = saved.obs_rms
         self.agent.history = list(state["history"])
         self.optimizer.load_state_dict(state["optimizer"])
-        self.update_index, self.steps, self.episodes = state["update"], state["steps"], state["episodes"]
+        self.update_index, self.loop.steps = state["update"], state["steps"]
+        self.loop.stats.episodes = state["episodes"]
         self.elapsed = state["elapsed"]
-        self.episode_returns.extend(state["episode_returns"])
-        self.episode_successes.extend(state["episode_successes"])
+        self.loop.stats.returns.extend(state["episode_returns"])
+        self.loop.stats.successes.extend(state["episode_successes"])
         self.return_rms.load_state_dict({k: v.numpy() for k, v in state["return_rms"].items()})
         torch.set_rng_state(state["torch_rng"])
         self.agent.rng.bit_generator.state = state["numpy_rng"]
         seed = None if self.seed is None else self.seed + 7919 * self.update_index  # new episodes, reproducibly
-        self.obs, self.info = self.envs.reset(seed=seed)
-        self._prev_done[:] = False
-        self._ret[:], self._len[:] = 0.0, 0
+        self.loop.reset(seed)
 
     def close(self) -> None:
         if self._owns_envs:
             self.envs.close()
 
-    def _observe(self, obs: np.ndarray, step: int) -> np.ndarray:
-        """Check, update the running statistics, normalise."""
-        obs = self.agent.observations(obs)
-        check_finite("observation", obs, self.env_name, step)
+    def _observe(self, obs: np.ndarray) -> np.ndarray:
+        """Update the running statistics, normalise."""
         if self.config.norm_obs:
             self.agent.obs_rms.update(obs)
         return self.agent.normalize(obs)
-
-    def _masks(self) -> np.ndarray | None:
-        """The action masks in force, in every convention the envs give (:func:`hierac.masks.read_masks`)."""
-        method = self.envs.call(METHOD) if self.mask_method else None
-        return read_masks(self.policy.layout, self.info, self.n, self.steps, self.obs, method)
 
     def _scale_rewards(self, reward: np.ndarray, done: np.ndarray) -> np.ndarray:
         if not self.config.norm_reward:
@@ -170,52 +157,38 @@ class Trainer:
         are computed after the rollout by the torch policy in one batched pass (the weights do not change
         within a rollout), so the first minibatch's ratios are exactly 1.
         """
-        buf, cfg = self.buffer, self.config
+        buf, cfg, loop = self.buffer, self.config, self.loop
         actor = self.agent.actor
         bootstrap_obs, bootstrap_at = [], []  # final observations of truncated episodes, and where they go
         for t in range(cfg.n_steps):
-            masks = self._masks() if cfg.use_action_masks else None
-            obs = self._observe(self.obs, self.steps)
+            obs = self._observe(loop.obs)
+            masks = loop.masks() if cfg.use_action_masks else None
             buf.obs[t] = obs
             buf.masks[t] = True if masks is None else masks
             buf.discrete[t], buf.continuous[t] = actor(obs, masks, False, self.agent.rng)
-            # a NEXT_STEP vector env spends the step after an episode end on a reset: not a transition
-            valid = ~self._prev_done if self.mode == AutoresetMode.NEXT_STEP else np.ones(self.n, dtype=bool)
-            buf.valid[t] = valid
-
-            actions = self.codec.encode_batch(buf.discrete[t], buf.continuous[t])
-            self.obs, reward, terminated, truncated, self.info = self.envs.step(actions)
-            check_finite("reward", reward, self.env_name, self.steps)
-            done = terminated | truncated
-            buf.rewards[t] = self._scale_rewards(reward, done)
-            buf.terminated[t], buf.truncated[t], buf.done[t] = terminated, truncated, done
-            if self.mode == AutoresetMode.SAME_STEP and done.any():
-                encode = self.agent.observations
-                final = np.concatenate([encode(o, batched=False) for o in self.info["final_obs"][done]])
-                check_finite("final observation", final, self.env_name, self.steps)
-                if truncated.any():  # bootstrap V(final obs) on time limits
-                    bootstrap_obs.append(self.agent.normalize(final[truncated[done]]))
-                    bootstrap_at.append((t, np.flatnonzero(truncated)))
-            self._record_episodes(reward, done & valid, valid)
-            self._prev_done = done
-            self.steps += int(valid.sum())
+            step = loop.step(self.codec.encode_batch(buf.discrete[t], buf.continuous[t]))
+            buf.rewards[t] = self._scale_rewards(step.reward, step.done)
+            buf.terminated[t], buf.truncated[t], buf.done[t] = step.terminated, step.truncated, step.done
+            buf.valid[t], buf.has_bootstrap[t] = step.valid, step.bootstrap
+            if step.bootstrap.any():  # bootstrap V(final obs) on time limits
+                bootstrap_obs.append(self.agent.normalize(step.next_obs[step.bootstrap]))
+                bootstrap_at.append((t, np.flatnonzero(step.bootstrap)))
 
         flat = lambda a: torch.from_numpy(a.reshape(cfg.batch_size, *a.shape[2:]))  # noqa: E731
         masks = None if buf.masks.all() else flat(buf.masks)
         with torch.no_grad():
             out = self.policy(flat(buf.obs), masks, flat(buf.discrete), flat(buf.continuous), entropy=False)
-            extra = np.concatenate([self.agent.normalize(self.agent.observations(self.obs)), *bootstrap_obs])
+            extra = np.concatenate([self.agent.normalize(loop.obs), *bootstrap_obs])
             extra_values = self.policy.value(torch.from_numpy(extra)).numpy()
         buf.log_prob[:] = out.log_prob.numpy().reshape(buf.log_prob.shape)
         buf.values[:] = out.value.numpy().reshape(buf.values.shape)
-        last_value, start = extra_values[: self.n], self.n
+        last_value, start = extra_values[: loop.n], loop.n
         for t, envs in bootstrap_at:
             buf.bootstrap[t, envs] = extra_values[start : start + len(envs)]
             start += len(envs)
 
         next_values = np.concatenate([buf.values[1:], last_value[None]])
-        if self.mode == AutoresetMode.SAME_STEP:
-            next_values = np.where(buf.truncated, buf.bootstrap, next_values)
+        next_values = np.where(buf.has_bootstrap, buf.bootstrap, next_values)
         advantages, returns = hppo.compute_gae(
             buf.rewards, buf.values, next_values, buf.terminated, buf.done, cfg.gamma, cfg.gae_lambda
         )
@@ -224,22 +197,6 @@ class Trainer:
             log_prob=flat(buf.log_prob), values=flat(buf.values), advantages=flat(advantages),
             returns=flat(returns), valid=flat(buf.valid),
         )  # fmt: skip
-
-    def _record_episodes(self, reward: np.ndarray, ended: np.ndarray, valid: np.ndarray) -> None:
-        self._ret += reward * valid
-        self._len += valid
-        if ended.any():
-            success = episode_success(self.info, ended, self.mode)
-            for i in np.flatnonzero(ended):
-                self.episode_returns.append(float(self._ret[i]))
-                if success is not None:
-                    self.episode_successes.append(bool(success[i]))
-                self.episodes += 1
-                if self.on_episode is not None:
-                    self.on_episode({"env": int(i), "return": float(self._ret[i]), "length": int(self._len[i]),
-                                     "success": None if success is None else bool(success[i]),
-                                     "steps": self.steps})  # fmt: skip
-            self._ret[ended], self._len[ended] = 0.0, 0
 
     def run(
         self,
@@ -270,19 +227,19 @@ class Trainer:
                     self.update_index += 1
                     self.elapsed = time.perf_counter() - start
                     metrics = {
-                        "update": self.update_index, "steps": self.steps, "time": self.elapsed,
-                        "sps": self.steps / self.elapsed, "episodes": self.episodes, "lr": frac * cfg.learning_rate,
-                        **self.episode_stats(), **diagnostics,
+                        "update": self.update_index, "steps": self.loop.steps, "time": self.elapsed,
+                        "sps": self.loop.steps / self.elapsed, "episodes": self.loop.stats.episodes,
+                        "lr": frac * cfg.learning_rate, **self.loop.stats.summary(), **diagnostics,
                     }  # fmt: skip
                     self.agent.history.append(metrics)
                     progress.update(metrics)
                     stop = on_update is not None and on_update(metrics) is False
-                    stop = stop or (stop_at_success is not None and len(self.episode_successes) == 100
+                    stop = stop or (stop_at_success is not None and len(self.loop.stats.successes) == 100
                                     and metrics["success_rate"] >= stop_at_success)  # fmt: skip
                     if self.folder is not None:
                         self.folder.append_metrics(metrics)
                         if tensorboard is not None:
-                            tensorboard.log(metrics, self.steps)
+                            tensorboard.log(metrics, self.loop.steps)
                         if stop or self.update_index % checkpoint_every == 0 or self.update_index == n_updates:
                             self.folder.save_checkpoint(self.state_dict())
                     if stop:
@@ -294,11 +251,6 @@ class Trainer:
             if tensorboard is not None:
                 tensorboard.close()
         return self.agent
-
-    def episode_stats(self) -> dict[str, float]:
-        """Mean return and success rate over the last 100 finished training episodes (NaN before any)."""
-        mean = lambda values: float(np.mean(values)) if values else math.nan  # noqa: E731
-        return {"return_mean": mean(self.episode_returns), "success_rate": mean(self.episode_successes)}
 
 
 def train(
@@ -315,7 +267,7 @@ def train(
     resume: str | Path | None = None,
     checkpoint_every: int = 10,
     on_update: UpdateCallback | None = None,
-    on_episode: Callable[[dict[str, Any]], None] | None = None,
+    on_episode: EpisodeCallback | None = None,
     stop_at_success: float | None = None,
 ) -> BaseAgent:
     """Train an H-PPO agent (or a baseline, with ``algo``) on ``env`` with action tree ``tree``.
@@ -364,7 +316,8 @@ def train(
         config = saved_config if config is None else config
         seed = meta.get("seed") if seed is None else seed
         state = RunFolder(resume).load_checkpoint()
-    trainer = Trainer(tree, env, seed=seed, config=config, codec=codec, run_dir=run_dir)
+    trainer = Trainer(tree, env, seed=seed, config=config, codec=codec, run_dir=run_dir, on_episode=on_episode,
+                      stop_at_success=stop_at_success)  # fmt: skip
     try:
         if state is not None:
             trainer.folder.check_resumable(trainer.tree, trainer.config, trainer.env_name)
@@ -373,7 +326,6 @@ def train(
         elif trainer.folder is not None:
             meta = {"env": trainer.env_name, "algo": algo, "seed": seed, "total_steps": total_steps}
             trainer.folder.create(trainer.tree, trainer.config, meta)
-        trainer.on_episode = on_episode
         return trainer.run(total_steps, verbose, on_update, stop_at_success, checkpoint_every)
     finally:
         trainer.close()

@@ -6,12 +6,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from copy import deepcopy
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import concatenate, iterate
+from pydantic import BaseModel
 
 from hierac.errors import NonFiniteError, ObservationSpaceError
 from hierac.inference import infer_tree
@@ -20,6 +21,7 @@ from hierac.spaces import Codec, make_codec
 from hierac.tree import ActionTree, load_tree
 
 EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
+ConfigT = TypeVar("ConfigT", bound=BaseModel)
 
 
 class Setup(NamedTuple):
@@ -141,6 +143,19 @@ def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> t
     if vectorization == "async" and n_envs > 1:
         return AsyncVectorEnv(fns, autoreset_mode=AutoresetMode.SAME_STEP), True
     return SameStepSyncVectorEnv(fns), not isinstance(env, gym.Env)
+
+
+def sized_config(config: ConfigT, envs: VectorEnv, name: str) -> ConfigT:
+    """``config`` with ``n_envs`` set to the vector env's ``num_envs``: a ``VectorEnv`` passed in decides how
+    many envs there are. A config that sets another ``n_envs`` explicitly is refused before any step."""
+    if config.n_envs == envs.num_envs:
+        return config
+    if "n_envs" in config.model_fields_set:
+        raise ValueError(
+            f"config n_envs={config.n_envs}, but the vector env {name!r} has num_envs={envs.num_envs}; "
+            "leave n_envs unset to use the vector env's size, or pass a vector env of that size"
+        )
+    return type(config)(**{**config.model_dump(), "n_envs": envs.num_envs})
 
 
 def autoreset_mode(envs: VectorEnv) -> AutoresetMode:

@@ -109,7 +109,7 @@ def test_next_step_vector_env_drops_the_reset_transitions():
     batch = trainer.collect()
     # one-step episodes: every other step is gymnasium's reset step
     assert batch.valid.reshape(10, 2)[:, 0].tolist() == [True, False] * 5
-    assert trainer.steps == 10 and trainer.episodes == 10
+    assert trainer.loop.steps == 10 and trainer.loop.stats.episodes == 10
     diagnostics = hierac.hppo.update(trainer.policy, trainer.optimizer, batch, trainer.config)
     assert diagnostics["first_ratio_max_dev"] == 0.0
 

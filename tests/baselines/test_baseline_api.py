@@ -119,7 +119,7 @@ def test_next_step_vector_env_drops_the_reset_transitions(algo):
     for _ in range(10):
         trainer.step(epsilon=1.0)
     # one-step episodes: every other step is gymnasium's reset step
-    assert trainer.steps == 10 and len(trainer.buffer) == 10 and trainer.stats.episodes == 10
+    assert trainer.loop.steps == 10 and len(trainer.buffer) == 10 and trainer.loop.stats.episodes == 10
     assert trainer.buffer.terminated[:10].all()
 
 
@@ -129,17 +129,17 @@ def test_episode_ends_store_the_final_state_and_bootstrap_only_truncations(mode,
     envs = SyncVectorEnv([lambda: Counter(terminate)], autoreset_mode=mode)
     trainer = OffPolicyTrainer(PDQNAgent, PDQNLearner, COUNTER_TREE, envs, seed=0, config=TINY)
     calls = 0
-    while trainer.stats.episodes < 2:
+    while trainer.loop.stats.episodes < 2:
         trainer.step(epsilon=0.5)
         calls += 1
     n = len(trainer.buffer)
-    assert n == trainer.steps == 6  # two episodes of 3
+    assert n == trainer.loop.steps == 6  # two episodes of 3
     assert calls == (7 if mode == AutoresetMode.NEXT_STEP else 6)  # NEXT_STEP: and a reset step, not stored
     buffer = trainer.buffer
     np.testing.assert_array_equal(buffer.obs[:n, 0], [0, 1, 2, 0, 1, 2])
     np.testing.assert_array_equal(buffer.next_obs[:n, 0], [1, 2, 3, 1, 2, 3])  # the final state, not the reset
     np.testing.assert_array_equal(buffer.terminated[:n], [0, 0, terminate] * 2)
-    assert trainer.stats.summary()["return_mean"] == 3.0
+    assert trainer.loop.stats.summary()["return_mean"] == 3.0
 
 
 def test_multi_pass_q_of_an_option_sees_only_its_own_parameters():
