@@ -48,7 +48,7 @@ class BaseAgent:
     """What every trained agent shares (H-PPO and the baselines): a tree, the codec of the convention it was
     trained with, :meth:`act`, :meth:`evaluate`, :meth:`save` and loading through :func:`load_agent`.
 
-    Subclasses set ``algo``, implement :meth:`act_batch`, and extend :meth:`state_dict` and
+    Subclasses set ``algo``, implement :meth:`_act_rows`, and extend :meth:`state_dict` and
     :meth:`_load_state` with their own weights; registering in :data:`AGENTS` makes them loadable.
     """
 
@@ -60,7 +60,7 @@ class BaseAgent:
         self.codec_name = codec
         self.layout = Layout(tree)
         self.history: list[dict[str, float]] = []  # per-update training metrics, filled by the trainer
-        self.rng = np.random.default_rng()  # stochastic actions; trainers and evaluate(seed=...) seed it
+        self.rng = np.random.default_rng()  # stochastic actions; trainers seed it
         codec_cls = codec_class(codec)
         self.codec = codec_cls(tree, codec_cls.space_for(tree))
         # raw observations -> (B, obs_size) rows; a Box by default, the env's own once trained or loaded
@@ -70,11 +70,24 @@ class BaseAgent:
         """The codec for an env's action space; raises TreeSpaceMismatch if the tree does not fit it."""
         return self.codec if space == self.codec.space else make_codec(self.tree, space, type(self.codec))
 
-    def act_batch(
-        self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool = True
+    def _act_rows(
+        self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Flat action rows ``(discrete (B, n_discrete), continuous (B, n_continuous))`` for raw ``obs``."""
+        """Flat action rows for flat observation rows ``obs`` (B, obs_size) under flat ``masks`` (B, n_mask),
+        sampling from ``rng``."""
         raise NotImplementedError
+
+    def act_batch(
+        self, obs: Any, info: dict[str, Any] | None = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Flat action rows ``(discrete (B, n_discrete), continuous (B, n_continuous))`` for a batch of raw ``obs``.
+
+        ``info`` is a vector env's info, read for masks as :meth:`act` reads one env's: each mask holds one row
+        per observation (``info["action_masks"][node]`` of shape ``(B, k)``).
+        """
+        rows = self.observations(obs)
+        masks = read_masks(self.layout, info or {}, len(rows), obs=obs)
+        return self._act_rows(rows, masks, deterministic, self.rng)
 
     def act(self, obs: Any, info: dict[str, Any] | None = None, deterministic: bool = True) -> Any:
         """An action for one observation, in the env's format (the canonical space of the tree unless trained
@@ -82,10 +95,8 @@ class BaseAgent:
         (``info["action_masks"]``, per node or flat; ``info["action_mask"]``); a Dict observation's
         ``"action_mask"`` masks too (see :mod:`hierac.masks`). For an env's ``action_masks()`` method, pass
         ``info={"action_masks": env.action_masks()}``."""
-        batched_obs = batch_of_one(obs)
         batched_info = {key: batch_of_one(value) for key, value in (info or {}).items() if key in INFO_KEYS}
-        masks = read_masks(self.layout, batched_info, 1, obs=batched_obs)
-        discrete, continuous = self.act_batch(batched_obs, masks, deterministic)
+        discrete, continuous = self.act_batch(batch_of_one(obs), batched_info, deterministic)
         return self.codec.encode(discrete[0], continuous[0])
 
     def evaluate(
@@ -99,7 +110,8 @@ class BaseAgent:
     ) -> dict[str, float | None]:
         """Run ``episodes`` whole episodes (greedy by default) and report their statistics.
 
-        ``seed`` seeds the envs' first reset and, for stochastic acting, the agent's ``rng``.
+        ``seed`` seeds the envs' first reset and, for stochastic acting, a sampling stream of the evaluation's
+        own: the agent's ``rng`` is left as it is. Without a seed, stochastic acting draws from the agent's ``rng``.
 
         Returns:
             ``episodes``, ``success_rate`` (None if the env never reports ``info["success"]``),
@@ -108,16 +120,15 @@ class BaseAgent:
         if n_envs is None:  # an env instance without a spec cannot be copied: evaluate on it alone
             n_envs = 1 if isinstance(env, gym.Env) and env.spec is None else min(8, episodes)
         envs, owned = make_vector_env(env, n_envs)
-        if seed is not None:
-            self.rng = np.random.default_rng(seed)
+        rng = self.rng if seed is None else np.random.default_rng(seed)
         try:
             with torch_threads(1):
-                return self._evaluate(envs, episodes, deterministic, seed, on_step)
+                return self._evaluate(envs, episodes, deterministic, seed, rng, on_step)
         finally:
             if owned:
                 envs.close()
 
-    def _evaluate(self, envs, episodes, deterministic, seed, on_step) -> dict[str, float | None]:
+    def _evaluate(self, envs, episodes, deterministic, seed, rng, on_step) -> dict[str, float | None]:
         codec = self.codec_for(envs.single_action_space)
         n = envs.num_envs
         quota = np.full(n, episodes // n) + (np.arange(n) < episodes % n)  # fixed quota: no bias to short ones
@@ -132,7 +143,7 @@ class BaseAgent:
         loop = EnvLoop(envs, env_name(envs), self.layout, self.observations, on_episode=count)
         loop.reset(seed)
         while (finished < quota).any():
-            discrete, continuous = self.act_batch(loop.raw_obs, loop.masks(), deterministic)
+            discrete, continuous = self._act_rows(loop.obs, loop.masks(), deterministic, rng)
             step = loop.step(codec.encode_batch(discrete, continuous))
             if on_step is not None:
                 on_step({"obs": step.obs, "reward": step.reward, "info": step.info})
@@ -190,8 +201,8 @@ class Agent(BaseAgent):
             return obs
         return self.obs_rms.normalize(obs, self.config.obs_clip)
 
-    def act_batch(self, obs, masks, deterministic=True):
-        return self.actor(self.normalize(self.observations(obs)), masks, deterministic, self.rng)
+    def _act_rows(self, obs, masks, deterministic, rng):
+        return self.actor(self.normalize(obs), masks, deterministic, rng)
 
     def state_dict(self) -> dict[str, Any]:
         return {

@@ -146,10 +146,10 @@ class BaselineAgent(BaseAgent):
             continuous = np.where(random[:, None], rand_continuous, continuous).astype(np.float32)
         return discrete, continuous
 
-    def act_batch(self, obs, masks, deterministic=True):
+    def _act_rows(self, obs, masks, deterministic, rng):
         """Greedy rows; ``deterministic=False`` acts epsilon-greedily with ``config.epsilon_end``."""
         epsilon = 0.0 if deterministic else self.config.epsilon_end
-        return self.to_rows(*self.explore(self.normalize(self.observations(obs)), masks, epsilon, self.rng))
+        return self.to_rows(*self.explore(self.normalize(obs), masks, epsilon, rng))
 
     def state_dict(self) -> dict[str, Any]:
         return {
