@@ -16,8 +16,8 @@ import argparse
 import json
 import time
 
+from hierac.api import train
 from hierac.table import TASKS
-from hierac.train import train
 
 
 def main() -> None:

@@ -230,7 +230,7 @@ def timed_phases(trainer: hierac.Trainer) -> dict[str, float]:
         return wrapper
 
     trainer.collect = timed("rollout", trainer.collect)
-    hierac.hppo.update = timed("update", hierac.hppo.update)  # train.py calls it as hppo.update
+    hierac.hppo.update = timed("update", hierac.hppo.update)  # hierac/trainer.py calls it as hppo.update
     return totals
 
 

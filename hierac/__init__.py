@@ -4,40 +4,65 @@ import hierac
 tree = hierac.load_tree("moving")  # a bundled tree; or a YAML path, YAML text or a dict
 agent = hierac.train(tree, "hierac_envs/Moving-v0", total_steps=200_000, seed=0)
 print(agent.evaluate("hierac_envs/Moving-v0", episodes=100))
+
+The names below load on first use (PEP 562), so ``import hierac.tree`` and the other torch-free modules
+do not import torch or the trainers, and ``import hierac`` needs neither Optuna nor Ray.
 """
 
-from hierac.agent import AGENTS, Agent, BaseAgent, load_agent, register_agent
-from hierac.bundled import bundled_trees
-from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
-from hierac.errors import (
-    ActionMaskError,
-    MissingDependency,
-    NonFiniteError,
-    ObservationSpaceError,
-    ResumeMismatch,
-    SeamWarning,
-    TreeError,
-    TreeSpaceMismatch,
-)
-from hierac.heads import HEADS, Head, register_head
-from hierac.hppo import compute_gae
-from hierac.inference import infer_tree
-from hierac.policy import HybridActorCritic
-from hierac.spaces import CODECS, Codec, make_codec
-from hierac.train import Trainer, train
-from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, load_tree
+import typing as _typing
+from importlib import import_module as _import_module
+
+if _typing.TYPE_CHECKING:  # what type checkers and editors see; at run time __getattr__ imports these on first use
+    from hierac.agent import Agent, BaseAgent, register_agent
+    from hierac.api import AGENTS, load_agent, train
+    from hierac.bundled import bundled_trees
+    from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
+    from hierac.errors import (
+        ActionMaskError,
+        MissingDependency,
+        NonFiniteError,
+        ObservationSpaceError,
+        ResumeMismatch,
+        SeamWarning,
+        TreeError,
+        TreeSpaceMismatch,
+    )
+    from hierac.heads import HEADS, Head, register_head
+    from hierac.hppo import compute_gae
+    from hierac.inference import infer_tree
+    from hierac.policy import HybridActorCritic
+    from hierac.spaces import CODECS, Codec, make_codec
+    from hierac.trainer import Trainer
+    from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, ProductNode, load_tree
+    from hierac.tuning import tune
 
 __version__ = "0.1.0"
 
-
-def __getattr__(name: str) -> object:
-    """``hierac.tune`` loads on first use, so that ``import hierac`` needs neither Optuna nor Ray."""
-    if name == "tune":
-        from hierac.tuning import tune
-
-        return tune
-    raise AttributeError(f"module 'hierac' has no attribute {name!r}")
-
+_MODULES = {
+    "hierac.agent": ["Agent", "BaseAgent", "register_agent"],
+    "hierac.api": ["AGENTS", "load_agent", "train"],
+    "hierac.bundled": ["bundled_trees"],
+    "hierac.config": ["PAPER_HIDDEN_SIZES", "HPPOConfig", "load_config"],
+    "hierac.errors": [
+        "ActionMaskError",
+        "MissingDependency",
+        "NonFiniteError",
+        "ObservationSpaceError",
+        "ResumeMismatch",
+        "SeamWarning",
+        "TreeError",
+        "TreeSpaceMismatch",
+    ],
+    "hierac.heads": ["HEADS", "Head", "register_head"],
+    "hierac.hppo": ["compute_gae"],
+    "hierac.inference": ["infer_tree"],
+    "hierac.policy": ["HybridActorCritic"],
+    "hierac.spaces": ["CODECS", "Codec", "make_codec"],
+    "hierac.trainer": ["Trainer"],
+    "hierac.tree": ["ActionTree", "ContinuousNode", "DiscreteNode", "ProductNode", "load_tree"],
+    "hierac.tuning": ["tune"],
+}
+_WHERE = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = [
     "AGENTS",
@@ -57,8 +82,8 @@ __all__ = [
     "MissingDependency",
     "NonFiniteError",
     "ObservationSpaceError",
-    "ResumeMismatch",
     "ProductNode",
+    "ResumeMismatch",
     "SeamWarning",
     "Trainer",
     "TreeError",
@@ -75,3 +100,15 @@ __all__ = [
     "train",
     "tune",
 ]
+
+
+def __getattr__(name: str) -> object:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'hierac' has no attribute {name!r}")
+    value = getattr(_import_module(_WHERE[name]), name)
+    globals()[name] = value  # later lookups find it directly
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -15,7 +15,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hierac.agent import BaseAgent, load_agent
+from hierac.agent import BaseAgent
+from hierac.api import load_agent
 from hierac.errors import MissingDependency
 from hierac.spaces import Layout
 

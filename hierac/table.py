@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
+from hierac.api import train
 from hierac.cells import Cell, CellsFailed, add_arguments, load_results, options, run_cells
-from hierac.train import train
 from hierac.tree import ActionTree, load_tree
 
 ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")

@@ -1,4 +1,4 @@
-"""``hierac.train``: vector envs, rollouts, H-PPO updates, logging."""
+"""The H-PPO trainer: rollouts, updates, checkpoints, logging. :func:`hierac.train` dispatches here."""
 
 from __future__ import annotations
 
@@ -12,8 +12,7 @@ import numpy as np
 import torch
 
 from hierac import hppo
-from hierac.agent import Agent, BaseAgent
-from hierac.baselines import BASELINES
+from hierac.agent import Agent
 from hierac.config import HPPOConfig, check_node_keys, load_config
 from hierac.envloop import EnvLoop, EpisodeCallback
 from hierac.nn import torch_threads
@@ -253,14 +252,13 @@ class Trainer:
         return self.agent
 
 
-def train(
+def train_hppo(
     tree: ActionTree | dict | str | Path | None,
     env: EnvLike,
     *,
     total_steps: int,
     seed: int | None = None,
     config: HPPOConfig | dict | str | Path | None = None,
-    algo: str = "hppo",
     codec: str | type[Codec] | None = None,
     verbose: int = 1,
     run_dir: str | Path | None = None,
@@ -269,45 +267,8 @@ def train(
     on_update: UpdateCallback | None = None,
     on_episode: EpisodeCallback | None = None,
     stop_at_success: float | None = None,
-) -> BaseAgent:
-    """Train an H-PPO agent (or a baseline, with ``algo``) on ``env`` with action tree ``tree``.
-
-    Args:
-        tree: an :class:`ActionTree`, a dict, YAML text or a YAML path; None infers one from the action space.
-        env: a gymnasium env id, a zero-argument callable returning an env, a ``gymnasium.Env`` (copied
-            through its spec when more than one env is needed), or a ``gymnasium.vector.VectorEnv``.
-        total_steps: env steps to train for (rounded up to whole rollouts of ``n_envs * n_steps``).
-        seed: seeds torch and the envs; the same seed gives the same run.
-        config: an :class:`HPPOConfig`, a dict of its fields, or a YAML path (for a baseline: its own config).
-        algo: ``"hppo"`` or a baseline of :data:`hierac.baselines.BASELINES`.
-        codec: force an action-space convention (see :data:`hierac.spaces.CODECS`); default: automatic.
-        verbose: 0 silent, 1 a progress bar on a terminal and a line every few seconds otherwise.
-        run_dir: a folder for the run (tree, config, ``metrics.csv``, checkpoints, final ``agent.pt``).
-        resume: a run folder to continue from its last checkpoint up to ``total_steps``, with its own tree,
-            config and seed when they are not given; a given tree, config or env that differs from the run's is
-            refused (:class:`~hierac.runs.ResumeMismatch`, naming each difference).
-        checkpoint_every: updates between checkpoints in the run folder (one is always written at the end).
-        on_update: called with each update's metrics; returning False stops training.
-        on_episode: called with ``{"env", "return", "length", "success", "steps"}`` for each finished episode.
-        stop_at_success: stop once the success rate over the last 100 training episodes reaches this.
-
-    Returns:
-        The trained agent (an :class:`Agent` for H-PPO); its ``history`` holds the metrics of every update.
-
-    Raises:
-        TreeSpaceMismatch: the tree does not fit the env's action space (before any training).
-        NonFiniteError: an observation, reward or loss became NaN or infinite.
-        ResumeMismatch: ``resume`` with another tree, config or env than the run's.
-    """
-    if algo != "hppo":
-        if algo not in BASELINES:
-            raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
-        unsupported = {"run_dir": run_dir, "resume": resume, "on_episode": on_episode,
-                       "stop_at_success": stop_at_success}  # fmt: skip
-        if given := [name for name, value in unsupported.items() if value is not None]:
-            raise ValueError(f"{', '.join(given)}: only supported for algo='hppo' so far, not {algo!r}")
-        return BASELINES[algo](tree, env, total_steps=total_steps, seed=seed, config=config, codec=codec,
-                               verbose=verbose, on_update=on_update)  # fmt: skip
+) -> Agent:
+    """Train an H-PPO agent: :func:`hierac.train` with ``algo="hppo"``, whose arguments these are."""
     state = None
     if resume is not None:
         run_dir = resume
@@ -324,7 +285,7 @@ def train(
             trainer.load_state_dict(state)
             trainer.folder.truncate_metrics(trainer.update_index)
         elif trainer.folder is not None:
-            meta = {"env": trainer.env_name, "algo": algo, "seed": seed, "total_steps": total_steps}
+            meta = {"env": trainer.env_name, "algo": "hppo", "seed": seed, "total_steps": total_steps}
             trainer.folder.create(trainer.tree, trainer.config, meta)
         return trainer.run(total_steps, verbose, on_update, stop_at_success, checkpoint_every)
     finally:
