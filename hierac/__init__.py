@@ -27,7 +27,6 @@ if _typing.TYPE_CHECKING:  # what type checkers and editors see; at run time __g
         TreeError,
         TreeSpaceMismatch,
     )
-    from hierac.heads import HEADS, Head, register_head
     from hierac.hppo import compute_gae
     from hierac.inference import infer_tree
     from hierac.policy import HybridActorCritic
@@ -53,7 +52,6 @@ _MODULES = {
         "TreeError",
         "TreeSpaceMismatch",
     ],
-    "hierac.heads": ["HEADS", "Head", "register_head"],
     "hierac.hppo": ["compute_gae"],
     "hierac.inference": ["infer_tree"],
     "hierac.policy": ["HybridActorCritic"],
@@ -67,7 +65,6 @@ _WHERE = {name: module for module, names in _MODULES.items() for name in names}
 __all__ = [
     "AGENTS",
     "CODECS",
-    "HEADS",
     "PAPER_HIDDEN_SIZES",
     "ActionMaskError",
     "ActionTree",
@@ -77,7 +74,6 @@ __all__ = [
     "ContinuousNode",
     "DiscreteNode",
     "HPPOConfig",
-    "Head",
     "HybridActorCritic",
     "MissingDependency",
     "NonFiniteError",
@@ -96,7 +92,6 @@ __all__ = [
     "load_tree",
     "make_codec",
     "register_agent",
-    "register_head",
     "train",
     "tune",
 ]

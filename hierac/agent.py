@@ -12,6 +12,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 import torch
+from pydantic import BaseModel
 
 from hierac.config import HPPOConfig
 from hierac.envloop import EnvLoop
@@ -48,15 +49,18 @@ class BaseAgent:
     """What every trained agent shares (H-PPO and the baselines): a tree, the codec of the convention it was
     trained with, :meth:`act`, :meth:`evaluate`, :meth:`save` and loading through :func:`load_agent`.
 
-    Subclasses set ``algo``, implement :meth:`_act_rows`, and extend :meth:`state_dict` and
+    Subclasses set ``algo`` and ``config_cls``, implement :meth:`_act_rows`, and extend :meth:`state_dict` and
     :meth:`_load_state` with their own weights; registering in :data:`AGENTS` makes them loadable.
     """
 
     algo: ClassVar[str]
+    config_cls: ClassVar[type[BaseModel]]
 
-    def __init__(self, tree: ActionTree, obs_size: int, codec: str = "oneof"):
+    def __init__(self, tree: ActionTree, obs_size: int, config: BaseModel, codec: str = "oneof"):
         self.tree = tree
         self.obs_size = obs_size
+        self.config: Any = config  # a config_cls: every algorithm's config has norm_obs and obs_clip
+        self.obs_rms = RunningMeanStd((obs_size,))
         self.codec_name = codec
         self.layout = Layout(tree)
         self.history: list[dict[str, float]] = []  # per-update training metrics, filled by the trainer
@@ -69,6 +73,11 @@ class BaseAgent:
     def codec_for(self, space: gym.Space) -> Codec:
         """The codec for an env's action space; raises TreeSpaceMismatch if the tree does not fit it."""
         return self.codec if space == self.codec.space else make_codec(self.tree, space, type(self.codec))
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """Flatten to (B, obs_size) and apply the observation statistics (if ``config.norm_obs``)."""
+        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
+        return self.obs_rms.normalize(obs, self.config.obs_clip) if self.config.norm_obs else obs
 
     def _act_rows(
         self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
@@ -159,16 +168,33 @@ class BaseAgent:
 
     def state_dict(self) -> dict[str, Any]:
         """Everything to rebuild the agent, as plain types and tensors (loadable with ``weights_only=True``)."""
-        return {"format": FORMAT, "algo": self.algo, "tree": self.tree.to_dict(), "codec": self.codec_name,
-                "obs_size": self.obs_size, "observations": self.observations.parts}  # fmt: skip
+        return {
+            "format": FORMAT,
+            "algo": self.algo,
+            "tree": self.tree.to_dict(),
+            "codec": self.codec_name,
+            "obs_size": self.obs_size,
+            "observations": self.observations.parts,
+            "config": self.config.model_dump(mode="json"),
+            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
+        }
 
     def save(self, path: str | Path) -> Path:
         """Write the agent to ``path`` atomically (a crash never leaves a half-written file)."""
         return atomic_save(self.state_dict(), path)
 
+    def _load_state(self, state: dict[str, Any]) -> None:
+        """Load the subclass's own weights from a :meth:`state_dict`."""
+        raise NotImplementedError
+
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> BaseAgent:
-        raise NotImplementedError
+        """The agent a :meth:`state_dict` describes."""
+        config = cls.config_cls(**state["config"])
+        agent = cls(load_tree(state["tree"]), int(state["obs_size"]), config, state["codec"])
+        agent._load_state(state)
+        agent.obs_rms.load_state_dict(state["obs_rms"])  # its arrays read the saved tensors
+        return agent
 
 
 AGENTS: dict[str, type[BaseAgent]] = {}
@@ -185,39 +211,22 @@ class Agent(BaseAgent):
     """An H-PPO policy: the hybrid actor-critic, observation statistics and config."""
 
     algo = "hppo"
+    config_cls = HPPOConfig
 
     def __init__(self, tree: ActionTree, obs_size: int, config: HPPOConfig, codec: str = "oneof"):
-        super().__init__(tree, obs_size, codec)
-        self.config = config
+        super().__init__(tree, obs_size, config, codec)
         self.policy = HybridActorCritic(tree, obs_size, config)
         # made once: it works on views of the weights, which optimiser steps and load_state_dict update in place
         self.actor = self.policy.actor()
-        self.obs_rms = RunningMeanStd((obs_size,))
-
-    def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """Apply the frozen observation statistics to flat ``(B, obs_size)`` rows."""
-        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
-        if not self.config.norm_obs:
-            return obs
-        return self.obs_rms.normalize(obs, self.config.obs_clip)
 
     def _act_rows(self, obs, masks, deterministic, rng):
         return self.actor(self.normalize(obs), masks, deterministic, rng)
 
     def state_dict(self) -> dict[str, Any]:
-        return {
-            **super().state_dict(),
-            "config": self.config.model_dump(mode="json"),
-            "policy": self.policy.state_dict(),
-            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
-        }
+        return {**super().state_dict(), "policy": self.policy.state_dict()}
 
-    @classmethod
-    def from_state_dict(cls, state: dict[str, Any]) -> Agent:
-        agent = cls(load_tree(state["tree"]), int(state["obs_size"]), HPPOConfig(**state["config"]), state["codec"])
-        agent.policy.load_state_dict(state["policy"])
-        agent.obs_rms.load_state_dict({k: v.numpy() if torch.is_tensor(v) else v for k, v in state["obs_rms"].items()})
-        return agent
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.policy.load_state_dict(state["policy"])
 
 
 def load_state(path: str | Path, fmt: str, what: str) -> dict[str, Any]:

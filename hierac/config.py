@@ -92,10 +92,6 @@ class HPPOConfig(BaseModel):
         """Transitions per rollout."""
         return self.n_envs * self.n_steps
 
-    @property
-    def minibatch_size(self) -> int:
-        return self.batch_size // self.n_minibatches
-
     @classmethod
     def paper(cls, **overrides: Any) -> HPPOConfig:
         """The paper's network: hidden sizes (256, 256, 128, 64) for actor and critic."""

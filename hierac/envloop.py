@@ -176,8 +176,13 @@ class EnvLoop:
                 "report it from the env or leave stop_at_success unset"
             )
         for i in np.flatnonzero(ended):
-            episode = {"env": int(i), "return": float(self._ret[i]), "length": int(self._len[i]),
-                       "success": None if success is None else bool(success[i]), "steps": self.steps}  # fmt: skip
+            episode = {
+                "env": int(i),
+                "return": float(self._ret[i]),
+                "length": int(self._len[i]),
+                "success": None if success is None else bool(success[i]),
+                "steps": self.steps,
+            }
             self.stats.add(episode)
             if self.on_episode is not None:
                 self.on_episode(episode)

@@ -1,5 +1,8 @@
 """Sub-actor heads: one class per node kind, looked up in :data:`HEADS` by the node's ``kind``.
 
+A discrete node gets a :class:`CategoricalHead`; a continuous node a :class:`ContinuousHead`, which joins a
+:class:`GaussianHead` over its plain parameters and a :class:`VonMisesHead` over its periodic ones.
+
 A head maps the shared encoding of the state to a distribution over its node's choice. Its torch
 ``forward`` evaluates given actions (``(log_prob, entropy)``, each with a leading batch dimension) for the
 loss; its ``sampler`` chooses actions in numpy, on views of the same weights, for rollouts and acting: at
@@ -11,7 +14,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import ClassVar
 
 import numpy as np
 import torch
@@ -30,10 +32,9 @@ Sampler = Callable[[np.ndarray, "np.ndarray | None", bool, np.random.Generator],
 
 
 class Head(nn.Module):
-    """Interface of a sub-actor head, built as ``cls(info, in_dim, config)``: the node, the width of its input
-    (the shared encoding, plus the parent's one-hot if conditioned) and the :class:`HPPOConfig`."""
-
-    kind: ClassVar[str]
+    """Interface of a sub-actor head. A node's head (one of :data:`HEADS`) is built as ``cls(info, in_dim,
+    config)``: the node, the width of its input (the shared encoding, plus the parent's one-hot if conditioned)
+    and the :class:`HPPOConfig`."""
 
     def forward(
         self, x: torch.Tensor, mask: torch.Tensor | None, action: torch.Tensor, entropy: bool = True
@@ -47,21 +48,6 @@ class Head(nn.Module):
         raise NotImplementedError
 
 
-HEADS: dict[str, type[Head]] = {}
-
-
-def register_head(kind: str) -> Callable[[type[Head]], type[Head]]:
-    """Class decorator: the head class for nodes of ``kind``."""
-
-    def register(cls: type[Head]) -> type[Head]:
-        cls.kind = kind
-        HEADS[kind] = cls
-        return cls
-
-    return register
-
-
-@register_head("discrete")
 class CategoricalHead(Head):
     """Categorical over the node's options; masked options get logit -1e8."""
 
@@ -91,78 +77,118 @@ class CategoricalHead(Head):
         return sample
 
 
-@register_head("continuous")
 class GaussianHead(Head):
-    """Diagonal Gaussian in the normalised [-1, 1] space, with a state-independent learned log-std.
+    """Diagonal Gaussian over ``size`` parameters in the normalised [-1, 1] space. Its log-std is a learned
+    vector (state-independent), or with ``config.state_std`` a linear function of the state; either way it is
+    floored at ``log(config.min_std)``."""
 
-    A parameter the tree marks ``periodic`` (an angle whose ``[low, high]`` is one full turn) follows a von
-    Mises distribution instead, over theta = pi * a for its normalised value a. The network outputs its
-    natural parameters v = kappa * (cos mu, sin mu), so the mean direction mu has no seam at +-pi (a Gaussian
-    mean must jump from 1 to -1 somewhere as the best angle turns round, and its greedy action is wrong near
-    the jump); the concentration kappa = |v| depends on the state and starts near 0 (uniform).
+    def __init__(self, in_dim: int, size: int, config: HPPOConfig):
+        super().__init__()
+        self.min_log_std, self.state_std = math.log(config.min_std), config.state_std
+        self.mean = init_layer(nn.Linear(in_dim, size), 0.01)
+        if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
+            self.log_std = init_layer(nn.Linear(in_dim, size), 0.01)
+            nn.init.constant_(self.log_std.bias, config.init_log_std)
+        else:
+            self.log_std = nn.Parameter(torch.full((size,), float(config.init_log_std)))
+
+    def forward(self, x, mask, action, entropy=True):
+        mean = self.mean(x)  # (B, m)
+        log_std = self.log_std(x) if self.state_std else self.log_std  # (B, m) or (m,)
+        log_std = log_std.clamp(min=self.min_log_std)  # the floor: exploration never collapses
+        z = (action - mean) / log_std.exp()
+        log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
+        return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
+
+    def sampler(self) -> Sampler:
+        weight, bias = numpy_view(self.mean)
+        if self.state_std:
+            s_weight, s_bias = numpy_view(self.log_std)
+        else:
+            log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
+
+        def sample(x, mask, deterministic, rng):
+            mean = x @ weight + bias
+            if deterministic:
+                return mean
+            raw = x @ s_weight + s_bias if self.state_std else log_std
+            return mean + np.exp(np.maximum(raw, self.min_log_std)) * rng.standard_normal(mean.shape, np.float32)
+
+        return sample
+
+
+class VonMisesHead(Head):
+    """Von Mises over ``size`` angles, each a normalised value a in [-1, 1] for theta = pi * a (a parameter the
+    tree marks ``periodic``: its ``[low, high]`` is one full turn).
+
+    The network outputs the natural parameters v = kappa * (cos mu, sin mu), so the mean direction mu has no
+    seam at +-pi (a Gaussian mean must jump from 1 to -1 somewhere as the best angle turns round, and its greedy
+    action is wrong near the jump); the concentration kappa = |v| depends on the state and starts near 0
+    (uniform).
     """
+
+    def __init__(self, in_dim: int, size: int):
+        super().__init__()
+        self.size = size
+        self.direction = init_layer(nn.Linear(in_dim, 2 * size), 0.01)
+
+    def forward(self, x, mask, action, entropy=True):
+        v = self.direction(x).view(x.shape[0], self.size, 2)
+        kappa = (v.pow(2).sum(-1) + 1e-12).sqrt()
+        log_norm = torch.log(torch.special.i0e(kappa)) + kappa + _LOG_2PI_OVER_PI  # density over a = theta/pi
+        theta = math.pi * action
+        log_prob = (v[..., 0] * theta.cos() + v[..., 1] * theta.sin() - log_norm).sum(-1)
+        if not entropy:
+            return log_prob, None
+        return log_prob, (log_norm - kappa * torch.special.i1e(kappa) / torch.special.i0e(kappa)).sum(-1)
+
+    def sampler(self) -> Sampler:
+        weight, bias = numpy_view(self.direction)
+
+        def sample(x, mask, deterministic, rng):
+            v = (x @ weight + bias).reshape(x.shape[0], self.size, 2)
+            mu = np.arctan2(v[..., 1], v[..., 0])
+            theta = mu if deterministic else rng.vonmises(mu, np.hypot(v[..., 0], v[..., 1]))
+            return theta / np.pi
+
+        return sample
+
+
+class ContinuousHead(Head):
+    """A continuous node's head: a :class:`GaussianHead` over its plain parameters and a :class:`VonMisesHead`
+    over its periodic ones (either may be absent), independent, each on its own columns of the action."""
 
     def __init__(self, info: NodeInfo, in_dim: int, config: HPPOConfig):
         super().__init__()
-        self.min_log_std, self.state_std = math.log(config.min_std), config.state_std
         names = list(info.node.params)
-        periodic = [i for i, name in enumerate(names) if name in info.node.periodic]
-        linear = [i for i, name in enumerate(names) if name not in info.node.periodic]
-        self.size, self.linear, self.periodic = info.size, linear, periodic
-        if linear:
-            self.mean = init_layer(nn.Linear(in_dim, len(linear)), 0.01)
-            if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
-                self.log_std = init_layer(nn.Linear(in_dim, len(linear)), 0.01)
-                nn.init.constant_(self.log_std.bias, config.init_log_std)
-            else:
-                self.log_std = nn.Parameter(torch.full((len(linear),), float(config.init_log_std)))
-        if periodic:
-            self.direction = init_layer(nn.Linear(in_dim, 2 * len(periodic)), 0.01)
+        self.size = info.size
+        self.linear = [i for i, name in enumerate(names) if name not in info.node.periodic]
+        self.periodic = [i for i, name in enumerate(names) if name in info.node.periodic]
+        self.gaussian = GaussianHead(in_dim, len(self.linear), config) if self.linear else None
+        self.von_mises = VonMisesHead(in_dim, len(self.periodic)) if self.periodic else None
+
+    def _parts(self) -> list[tuple[list[int], Head]]:
+        parts = ((self.linear, self.gaussian), (self.periodic, self.von_mises))
+        return [(columns, head) for columns, head in parts if head is not None]
 
     def forward(self, x, mask, action, entropy=True):
-        log_prob, ent = 0.0, 0.0  # every node has a parameter, so at least one branch below makes them tensors
-        if self.linear:
-            mean = self.mean(x)  # (B, m)
-            log_std = self.log_std(x) if self.state_std else self.log_std  # (B, m) or (m,)
-            log_std = log_std.clamp(min=self.min_log_std)  # the floor: exploration never collapses
-            z = (action[:, self.linear] - mean) / log_std.exp()
-            log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
-            if entropy:
-                ent = (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1)
-        if self.periodic:
-            v = self.direction(x).view(x.shape[0], len(self.periodic), 2)
-            kappa = (v.pow(2).sum(-1) + 1e-12).sqrt()
-            log_norm = torch.log(torch.special.i0e(kappa)) + kappa + _LOG_2PI_OVER_PI  # density over a = theta/pi
-            theta = math.pi * action[:, self.periodic]
-            log_prob = log_prob + (v[..., 0] * theta.cos() + v[..., 1] * theta.sin() - log_norm).sum(-1)
-            if entropy:
-                ent = ent + (log_norm - kappa * torch.special.i1e(kappa) / torch.special.i0e(kappa)).sum(-1)
-        return log_prob, ent if entropy else None
+        log_prob, ent = 0.0, 0.0  # a node has at least one parameter, so at least one part makes them tensors
+        for columns, head in self._parts():
+            part_log_prob, part_entropy = head(x, None, action[:, columns], entropy)
+            log_prob = log_prob + part_log_prob
+            ent = ent + part_entropy if entropy else None
+        return log_prob, ent
 
     def sampler(self) -> Sampler:
-        linear, periodic = self.linear, self.periodic
-        if linear:
-            weight, bias = numpy_view(self.mean)
-            if self.state_std:
-                s_weight, s_bias = numpy_view(self.log_std)
-            else:
-                log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
-        if periodic:
-            d_weight, d_bias = numpy_view(self.direction)
+        samplers = [(columns, head.sampler()) for columns, head in self._parts()]
 
         def sample(x, mask, deterministic, rng):
             out = np.empty((x.shape[0], self.size), dtype=np.float32)
-            if linear:
-                mean = x @ weight + bias
-                raw = x @ s_weight + s_bias if self.state_std else log_std
-                std = np.exp(np.maximum(raw, self.min_log_std))
-                noise = 0.0 if deterministic else std * rng.standard_normal(mean.shape, np.float32)
-                out[:, linear] = mean + noise
-            if periodic:
-                v = (x @ d_weight + d_bias).reshape(x.shape[0], len(periodic), 2)
-                mu = np.arctan2(v[..., 1], v[..., 0])
-                theta = mu if deterministic else rng.vonmises(mu, np.hypot(v[..., 0], v[..., 1]))
-                out[:, periodic] = theta / np.pi
+            for columns, part in samplers:  # the plain parameters first: the order of the draws from rng
+                out[:, columns] = part(x, None, deterministic, rng)
             return out
 
         return sample
+
+
+HEADS: dict[str, type[Head]] = {"discrete": CategoricalHead, "continuous": ContinuousHead}

@@ -100,14 +100,17 @@ class Trainer:
             "format": CHECKPOINT_FORMAT,
             "agent": self.agent.state_dict(),
             "optimizer": self.optimizer.state_dict(),
-            "update": self.update_index, "steps": self.loop.steps, "episodes": self.loop.stats.episodes,
+            "update": self.update_index,
+            "steps": self.loop.steps,
+            "episodes": self.loop.stats.episodes,
             "elapsed": self.elapsed,
-            "episode_returns": list(self.loop.stats.returns), "episode_successes": list(self.loop.stats.successes),
+            "episode_returns": list(self.loop.stats.returns),
+            "episode_successes": list(self.loop.stats.successes),
             "return_rms": {k: torch.as_tensor(v) for k, v in self.return_rms.state_dict().items()},
             "torch_rng": torch.get_rng_state(),
             "numpy_rng": self.agent.rng.bit_generator.state,
             "history": self.agent.history,
-        }  # fmt: skip
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Continue from a checkpoint. The envs start fresh episodes (their state is not saved)."""
@@ -192,10 +195,37 @@ class Trainer:
             buf.rewards, buf.values, next_values, buf.terminated, buf.done, cfg.gamma, cfg.gae_lambda
         )
         return hppo.Batch(
-            obs=flat(buf.obs), masks=masks, discrete=flat(buf.discrete), continuous=flat(buf.continuous),
-            log_prob=flat(buf.log_prob), values=flat(buf.values), advantages=flat(advantages),
-            returns=flat(returns), valid=flat(buf.valid),
-        )  # fmt: skip
+            obs=flat(buf.obs),
+            masks=masks,
+            discrete=flat(buf.discrete),
+            continuous=flat(buf.continuous),
+            log_prob=flat(buf.log_prob),
+            values=flat(buf.values),
+            advantages=flat(advantages),
+            returns=flat(returns),
+            valid=flat(buf.valid),
+        )
+
+    def _update(self, n_updates: int, start: float) -> dict[str, float]:
+        """One rollout and one H-PPO update at the learning rate due; returns the update's metrics."""
+        cfg = self.config
+        trained = self.update_index / n_updates  # the fraction of training behind
+        lr = (1.0 - trained if cfg.anneal_lr else 1.0) * cfg.learning_rate
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
+        diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, trained)
+        self.update_index += 1
+        self.elapsed = time.perf_counter() - start
+        return {
+            "update": self.update_index,
+            "steps": self.loop.steps,
+            "time": self.elapsed,
+            "sps": self.loop.steps / self.elapsed,
+            "episodes": self.loop.stats.episodes,
+            "lr": lr,
+            **self.loop.stats.summary(),
+            **diagnostics,
+        }
 
     def run(
         self,
@@ -218,23 +248,15 @@ class Trainer:
         try:
             with torch_threads(cfg.torch_threads):
                 while self.update_index < n_updates:
-                    trained = self.update_index / n_updates  # the fraction of training behind
-                    frac = 1.0 - trained if cfg.anneal_lr else 1.0
-                    for group in self.optimizer.param_groups:
-                        group["lr"] = frac * cfg.learning_rate
-                    diagnostics = hppo.update(self.policy, self.optimizer, self.collect(), cfg, trained)
-                    self.update_index += 1
-                    self.elapsed = time.perf_counter() - start
-                    metrics = {
-                        "update": self.update_index, "steps": self.loop.steps, "time": self.elapsed,
-                        "sps": self.loop.steps / self.elapsed, "episodes": self.loop.stats.episodes,
-                        "lr": frac * cfg.learning_rate, **self.loop.stats.summary(), **diagnostics,
-                    }  # fmt: skip
+                    metrics = self._update(n_updates, start)
                     self.agent.history.append(metrics)
                     progress.update(metrics)
                     stop = on_update is not None and on_update(metrics) is False
-                    stop = stop or (stop_at_success is not None and len(self.loop.stats.successes) == 100
-                                    and metrics["success_rate"] >= stop_at_success)  # fmt: skip
+                    stop = stop or (
+                        stop_at_success is not None
+                        and len(self.loop.stats.successes) == 100
+                        and metrics["success_rate"] >= stop_at_success
+                    )
                     if self.folder is not None:
                         self.folder.append_metrics(metrics)
                         if tensorboard is not None:
@@ -277,8 +299,16 @@ def train_hppo(
         config = saved_config if config is None else config
         seed = meta.get("seed") if seed is None else seed
         state = RunFolder(resume).load_checkpoint()
-    trainer = Trainer(tree, env, seed=seed, config=config, codec=codec, run_dir=run_dir, on_episode=on_episode,
-                      stop_at_success=stop_at_success)  # fmt: skip
+    trainer = Trainer(
+        tree,
+        env,
+        seed=seed,
+        config=config,
+        codec=codec,
+        run_dir=run_dir,
+        on_episode=on_episode,
+        stop_at_success=stop_at_success,
+    )
     try:
         if state is not None:
             trainer.folder.check_resumable(trainer.tree, trainer.config, trainer.env_name)

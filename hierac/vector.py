@@ -6,14 +6,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from copy import deepcopy
 from pathlib import Path
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import concatenate, iterate
-from pydantic import BaseModel
 
+from hierac.config import ConfigT
 from hierac.errors import NonFiniteError, ObservationSpaceError
 from hierac.inference import infer_tree
 from hierac.observations import ObsEncoder
@@ -21,7 +21,6 @@ from hierac.spaces import Codec, make_codec
 from hierac.tree import ActionTree, load_tree
 
 EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
-ConfigT = TypeVar("ConfigT", bound=BaseModel)
 
 
 class Setup(NamedTuple):

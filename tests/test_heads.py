@@ -10,7 +10,7 @@ import torch
 
 import hierac
 from hierac.config import HPPOConfig
-from hierac.heads import GaussianHead
+from hierac.heads import ContinuousHead
 from hierac.tree import SeamWarning, load_tree
 
 
@@ -18,12 +18,12 @@ def _head(params, periodic, v):
     """A head of one continuous node whose von Mises natural parameters are ``v`` in every state."""
     tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
         "a": {"kind": "continuous", "params": params, "periodic": periodic}}}})  # fmt: skip
-    head = GaussianHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0))
+    head = ContinuousHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0))
     if not periodic:
         return head
     with torch.no_grad():
-        head.direction.weight.zero_()
-        head.direction.bias.copy_(torch.tensor(v, dtype=torch.float32))
+        head.von_mises.direction.weight.zero_()
+        head.von_mises.direction.bias.copy_(torch.tensor(v, dtype=torch.float32))
     return head
 
 
@@ -47,7 +47,7 @@ def test_the_numpy_sampler_draws_the_density_torch_evaluates_on_a_mixed_node():
     mu = -2.9
     head = _head({"power": [0, 100], "direction": [-180, 180]}, ["direction"], [1.5 * math.cos(mu), 1.5 * math.sin(mu)])
     with torch.no_grad():
-        head.mean.bias.fill_(0.3)
+        head.gaussian.mean.bias.fill_(0.3)
     samples = head.sampler()(np.zeros((50_000, 4), np.float32), None, False, np.random.default_rng(0))
     power, direction = samples[:, 0], samples[:, 1]
     assert samples.dtype == np.float32 and direction.min() >= -1 and direction.max() <= 1
@@ -68,9 +68,9 @@ def test_a_sampler_follows_in_place_updates_of_the_weights():
     sample = head.sampler()
     x = np.zeros((20_000, 4), np.float32)
     with torch.no_grad():
-        head.log_std.fill_(-3.0)
-        head.mean.bias.fill_(0.5)
-        head.direction.bias.copy_(torch.tensor([0.0, 50.0]))  # mean direction +pi/2, concentrated
+        head.gaussian.log_std.fill_(-3.0)
+        head.gaussian.mean.bias.fill_(0.5)
+        head.von_mises.direction.bias.copy_(torch.tensor([0.0, 50.0]))  # mean direction +pi/2, concentrated
     out = sample(x, None, False, np.random.default_rng(0))
     assert abs(out[:, 0].mean() - 0.5) < 0.01 and abs(out[:, 0].std() - math.exp(-3.0)) < 0.005
     assert abs(out[:, 1].mean() - 0.5) < 0.01 and out[:, 1].std() < 0.05
@@ -78,7 +78,7 @@ def test_a_sampler_follows_in_place_updates_of_the_weights():
 
 def test_a_node_without_periodic_parameters_keeps_its_plain_gaussian():
     head = _head({"power": [0, 1]}, [], None)
-    assert not hasattr(head, "direction") and head.mean.out_features == 1
+    assert head.von_mises is None and head.gaussian.mean.out_features == 1
 
 
 def test_a_periodic_angle_is_learned_where_a_gaussian_one_meets_its_seam():
@@ -98,9 +98,9 @@ def test_a_periodic_angle_is_learned_where_a_gaussian_one_meets_its_seam():
 def test_the_gaussian_std_has_a_floor_in_the_loss_and_in_the_sampler():
     tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
         "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
-    head = GaussianHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0, min_std=0.05))
+    head = ContinuousHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0, min_std=0.05))
     with torch.no_grad():
-        head.log_std.fill_(-20.0)  # far below the floor, as a sharpening entropy penalty could push it
+        head.gaussian.log_std.fill_(-20.0)  # far below the floor, as a sharpening entropy penalty could push it
     _, entropy = head(torch.zeros(3, 4), None, torch.zeros(3, 1))
     torch.testing.assert_close(entropy, torch.full((3,), 0.5 + 0.5 * math.log(2 * math.pi) + math.log(0.05)))
     samples = head.sampler()(np.zeros((20_000, 4), np.float32), None, False, np.random.default_rng(0))
@@ -110,10 +110,10 @@ def test_the_gaussian_std_has_a_floor_in_the_loss_and_in_the_sampler():
 def test_a_state_dependent_std_follows_the_state_in_the_loss_and_in_the_sampler():
     tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
         "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
-    head = GaussianHead(tree.nodes[1], 2, HPPOConfig(state_std=True, init_log_std=-0.7))
+    head = ContinuousHead(tree.nodes[1], 2, HPPOConfig(state_std=True, init_log_std=-0.7))
     with torch.no_grad():
-        head.mean.weight.zero_()
-        head.log_std.weight.copy_(torch.tensor([[1.0, 0.0]]))  # log-std = -0.7 + x_0
+        head.gaussian.mean.weight.zero_()
+        head.gaussian.log_std.weight.copy_(torch.tensor([[1.0, 0.0]]))  # log-std = -0.7 + x_0
     x = torch.tensor([[0.0, 0.0], [-1.0, 0.0]])
     log_prob, entropy = head(x, None, torch.full((2, 1), 0.3))
     reference = torch.distributions.Normal(torch.zeros(2), torch.tensor([-0.7, -1.7]).exp())

@@ -206,22 +206,23 @@ def test_the_numpy_actor_samples_the_distributions_the_torch_policy_evaluates():
     root, b = layout.column[0], layout.column[layout.tree.node_index["b"]]
     x = torch.from_numpy(obs[:1])
     features = policy.encoder(x)
+    gaussian = policy.heads["a"].gaussian
     with torch.no_grad():
         root_probs = torch.softmax(policy.heads["action"].logits(features), -1)[0].numpy()
         np.testing.assert_allclose(np.bincount(discrete[:, root], minlength=2) / n, root_probs, atol=0.01)
         for choice in (0, 1):  # each child sees the one-hot of the root's choice
             rows = discrete[:, root] == choice
             conditioned = torch.cat([features, torch.eye(2)[choice : choice + 1]], -1)
-            mean = policy.heads["a"].mean(conditioned)[0].numpy()
+            mean = gaussian.mean(conditioned)[0].numpy()
             np.testing.assert_allclose(continuous[rows].mean(0), mean, atol=0.02)  # the two means differ by 0.13
-            np.testing.assert_allclose(continuous[rows].std(0), np.exp(policy.heads["a"].log_std.numpy()), rtol=0.05)
+            np.testing.assert_allclose(continuous[rows].std(0), np.exp(gaussian.log_std.numpy()), rtol=0.05)
             b_probs = torch.softmax(policy.heads["b"].logits(conditioned), -1)[0].numpy()
             np.testing.assert_allclose(np.bincount(discrete[rows, b], minlength=3) / rows.sum(), b_probs, atol=0.02)
     greedy, greedy_continuous = policy.actor()(obs[:1], None, True, np.random.default_rng(2))
     assert greedy[0, root] == root_probs.argmax()
     conditioned = torch.cat([features, torch.eye(2)[greedy[0, root] : greedy[0, root] + 1]], -1)
     with torch.no_grad():
-        np.testing.assert_allclose(greedy_continuous[0], policy.heads["a"].mean(conditioned)[0].numpy(), rtol=1e-5)
+        np.testing.assert_allclose(greedy_continuous[0], gaussian.mean(conditioned)[0].numpy(), rtol=1e-5)
 
 
 def _sampled_batch(policy, n, shift=0.0):

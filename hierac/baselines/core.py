@@ -26,8 +26,7 @@ from hierac.baselines.discretise import two_level_options
 from hierac.baselines.replay import Batch
 from hierac.errors import NonFiniteError
 from hierac.nn import MLP, clip_grad_norm, init_layer
-from hierac.normalization import RunningMeanStd
-from hierac.tree import ActionTree, load_tree
+from hierac.tree import ActionTree
 
 # networks ---------------------------------------------------------------------------------------------
 
@@ -88,14 +87,12 @@ class BaselineAgent(BaseAgent):
     needs_params: ClassVar[bool] = True  # whether the algorithm needs continuous parameters in the tree
 
     def __init__(self, tree: ActionTree, obs_size: int, config: BaselineConfig, codec: str = "oneof"):
-        super().__init__(tree, obs_size, codec)
+        super().__init__(tree, obs_size, config, codec)
         self.option_nodes = two_level_options(tree, self.algo)  # continuous node of each root option
         self.n_options = len(self.option_nodes)
         self.n_params = self.layout.n_continuous
         if self.needs_params and self.n_params == 0:
             raise ValueError(f"{self.algo} needs continuous parameters; tree {tree.name!r} has none: use algo='dqn'")
-        self.config = config
-        self.obs_rms = RunningMeanStd((obs_size,))
         self.networks = self.build_networks()
 
     @property
@@ -127,11 +124,6 @@ class BaselineAgent(BaseAgent):
                 out[option, self.layout.slices[index]] = 1.0
         return out
 
-    def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """Apply the observation statistics (if ``norm_obs``) to flat ``(B, obs_size)`` rows."""
-        obs = np.asarray(obs, dtype=np.float32).reshape(-1, self.obs_size)
-        return self.obs_rms.normalize(obs, self.config.obs_clip) if self.config.norm_obs else obs
-
     @torch.no_grad()
     def explore(
         self, obs: np.ndarray, masks: np.ndarray | None, epsilon: float, rng: np.random.Generator
@@ -152,20 +144,10 @@ class BaselineAgent(BaseAgent):
         return self.to_rows(*self.explore(self.normalize(obs), masks, epsilon, rng))
 
     def state_dict(self) -> dict[str, Any]:
-        return {
-            **super().state_dict(),
-            "config": self.config.model_dump(mode="json"),
-            "networks": self.networks.state_dict(),
-            "obs_rms": {k: torch.as_tensor(v) for k, v in self.obs_rms.state_dict().items()},
-        }
+        return {**super().state_dict(), "networks": self.networks.state_dict()}
 
-    @classmethod
-    def from_state_dict(cls, state: dict[str, Any]) -> BaselineAgent:
-        config = cls.config_cls(**state["config"])
-        agent = cls(load_tree(state["tree"]), int(state["obs_size"]), config, state["codec"])
-        agent.networks.load_state_dict(state["networks"])
-        agent.obs_rms.load_state_dict({k: v.numpy() if torch.is_tensor(v) else v for k, v in state["obs_rms"].items()})
-        return agent
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.networks.load_state_dict(state["networks"])
 
 
 # learner ----------------------------------------------------------------------------------------------

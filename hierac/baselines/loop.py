@@ -88,8 +88,15 @@ class OffPolicyTrainer:
         if next_masks is None:
             next_masks = np.ones((loop.n, self.agent.n_options), dtype=bool)
         valid = step.valid
-        self.buffer.add(obs[valid], discrete[valid], continuous[valid], step.reward[valid], step.next_obs[valid],
-                        step.terminated[valid], next_masks[valid])  # fmt: skip
+        self.buffer.add(
+            obs[valid],
+            discrete[valid],
+            continuous[valid],
+            step.reward[valid],
+            step.next_obs[valid],
+            step.terminated[valid],
+            next_masks[valid],
+        )
 
     def learn(self) -> None:
         """The gradient steps due: one per ``train_freq`` env steps after ``learning_starts``."""
@@ -104,10 +111,14 @@ class OffPolicyTrainer:
         """One history row: progress, the last 100 episodes, and the mean diagnostics since the last row."""
         elapsed = time.perf_counter() - start
         row = {
-            "steps": self.loop.steps, "time": elapsed, "sps": self.loop.steps / max(elapsed, 1e-9),
-            "updates": self.learner.n_updates, "epsilon": epsilon, "episodes": self.loop.stats.episodes,
+            "steps": self.loop.steps,
+            "time": elapsed,
+            "sps": self.loop.steps / max(elapsed, 1e-9),
+            "updates": self.learner.n_updates,
+            "epsilon": epsilon,
+            "episodes": self.loop.stats.episodes,
             **self.loop.stats.summary(),
-        }  # fmt: skip
+        }
         for key, values in self._diagnostics.items():
             row[key] = float(np.mean(values)) if values else math.nan
             values.clear()
