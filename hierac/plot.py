@@ -146,8 +146,10 @@ def plot_groups(groups: dict[str, list[list[dict[str, float]]]], out_png: str | 
     from matplotlib.ticker import EngFormatter, PercentFormatter
 
     ax_success, ax_return = fig.subplots(1, 2)
-    panels = ((ax_success, "success_rate", "success rate (last 100 episodes)"),
-              (ax_return, "return_mean", "episode return (mean of last 100)"))  # fmt: skip
+    panels = (
+        (ax_success, "success_rate", "success rate (last 100 episodes)"),
+        (ax_return, "return_mean", "episode return (mean of last 100)"),
+    )
     for index, (label, runs) in enumerate(groups.items()):
         colour = f"C{index % 10}"
         legend = f"{label} ({len(runs)} seeds)" if len(runs) > 1 else label
@@ -325,15 +327,28 @@ def draw_tree(tree: ActionTree | dict | str | Path, out_png: str | Path) -> Path
     ax.set_ylim(-(levels - 1) - 0.5, 0.5)
     nx.draw_networkx_edges(graph, pos, ax=ax, arrows=False, edge_color="#888888", width=1.2)
     edge_text = nx.draw_networkx_edge_labels(
-        graph, pos, ax=ax, edge_labels=nx.get_edge_attributes(graph, "option"), rotate=False, font_size=8,
-        font_color="#333333", bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none"},
-    )  # fmt: skip
+        graph,
+        pos,
+        ax=ax,
+        edge_labels=nx.get_edge_attributes(graph, "option"),
+        rotate=False,
+        font_size=8,
+        font_color="#333333",
+        bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none"},
+    )
     for text in edge_text.values():
         text.set_zorder(4)
     for node, data in graph.nodes(data=True):
         kind = data["kind"]
-        ax.text(*pos[node], labels[node], ha="center", va="center", zorder=3, fontsize=7 if kind == "none" else 9,
-                color="#555555" if kind == "none" else "black",
-                bbox={"boxstyle": "round,pad=0.4", "fc": KIND_COLOURS[kind], "ec": KIND_EDGES[kind]})  # fmt: skip
+        ax.text(
+            *pos[node],
+            labels[node],
+            ha="center",
+            va="center",
+            zorder=3,
+            fontsize=7 if kind == "none" else 9,
+            color="#555555" if kind == "none" else "black",
+            bbox={"boxstyle": "round,pad=0.4", "fc": KIND_COLOURS[kind], "ec": KIND_EDGES[kind]},
+        )
     ax.set_title(f"action tree {tree.name!r}: {tree.depth} levels, {len(tree.head_nodes)} heads", fontsize=10)
     return _save(fig, out_png)

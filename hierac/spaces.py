@@ -35,6 +35,16 @@ from hierac.errors import TreeSpaceMismatch
 from hierac.tree import ActionTree, ContinuousNode, DiscreteNode, NodeInfo, ProductNode, node_space
 
 _EMPTY = np.zeros(0, dtype=np.float32)
+# the spaces tree.to_space() builds with, which the canonical codec reads
+_CANONICAL_SPACES = (
+    spaces.OneOf,
+    spaces.Discrete,
+    spaces.Box,
+    spaces.Tuple,
+    spaces.Dict,
+    spaces.MultiDiscrete,
+    spaces.MultiBinary,
+)
 
 
 class Layout:
@@ -167,8 +177,7 @@ class OneOfCodec(Codec):
 
     @classmethod
     def matches(cls, space: gym.Space) -> bool:
-        return isinstance(space, (spaces.OneOf, spaces.Discrete, spaces.Box, spaces.Tuple, spaces.Dict,
-                                  spaces.MultiDiscrete, spaces.MultiBinary))  # fmt: skip
+        return isinstance(space, _CANONICAL_SPACES)
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)

@@ -87,8 +87,15 @@ class Trainer:
             self.discounted_return = np.zeros(config.n_envs)
             self.update_index = 0  # updates done so far
             self.elapsed = 0.0  # training wall time so far, over resumed segments
-            self.loop = EnvLoop(self.envs, self.env_name, self.agent.layout, observations, config.use_action_masks,
-                                on_episode, stop_at_success is not None)  # fmt: skip
+            self.loop = EnvLoop(
+                self.envs,
+                self.env_name,
+                self.agent.layout,
+                observations,
+                config.use_action_masks,
+                on_episode,
+                stop_at_success is not None,
+            )
             self.loop.reset(seed)
         except BaseException:
             self.close()  # the envs are made: close them even if training never starts

@@ -284,8 +284,13 @@ class ActionTree(BaseModel):
             field = "options" if isinstance(node, DiscreteNode) else "children"
             for i, (key, child) in enumerate(child_nodes(node)):
                 if child is not None:  # a product node passes its own nearest discrete ancestor on
-                    visit(child, f"{path}.{field}.{key}", info.index, i,
-                          info.index if isinstance(node, DiscreteNode) else chooser)  # fmt: skip
+                    visit(
+                        child,
+                        f"{path}.{field}.{key}",
+                        info.index,
+                        i,
+                        info.index if isinstance(node, DiscreteNode) else chooser,
+                    )
 
         visit(self.root, "root", None, None, None)
         return out

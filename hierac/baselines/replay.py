@@ -54,7 +54,11 @@ class ReplayBuffer:
         rows = rng.integers(0, self.size, batch_size)
         t = torch.from_numpy
         return Batch(
-            obs=t(normalize(self.obs[rows])), discrete=t(self.discrete[rows]), continuous=t(self.continuous[rows]),
-            rewards=t(self.rewards[rows]), next_obs=t(normalize(self.next_obs[rows])),
-            terminated=t(self.terminated[rows]), next_masks=t(self.next_masks[rows]),
-        )  # fmt: skip
+            obs=t(normalize(self.obs[rows])),
+            discrete=t(self.discrete[rows]),
+            continuous=t(self.continuous[rows]),
+            rewards=t(self.rewards[rows]),
+            next_obs=t(normalize(self.next_obs[rows])),
+            terminated=t(self.terminated[rows]),
+            next_masks=t(self.next_masks[rows]),
+        )
