@@ -84,7 +84,7 @@ def run_trial(tree: ActionTree, env: str, config: dict[str, Any], steps: int, se
             curve[point] = value = metrics.get(key, math.nan)
             if math.isfinite(value):  # no episode has finished yet: nothing to judge
                 judge.report(value, point)
-                pruned = pruned or judge.should_prune()
+                pruned = pruned or bool(judge.should_prune())  # a numpy bool, which JSON refuses
         return not pruned
 
     start = time.perf_counter()

@@ -1,9 +1,12 @@
 """hierac tune on a tiny budget: the study on disk, best.yaml, resume, failed trials (needs Optuna)."""
 
+import json
+
 import pytest
 
 from hierac.config import load_config
-from hierac.tuning import tune
+from hierac.tree import load_tree
+from hierac.tuning import CHECKPOINTS, run_trial, tune
 
 optuna = pytest.importorskip("optuna")
 pytestmark = pytest.mark.ray
@@ -50,3 +53,11 @@ def test_failing_trials_are_recorded_with_their_error_and_the_study_goes_on(tmp_
             assert trial.state.name == "FAIL" and "NonFiniteError" in trial.user_attrs["error"]
         else:
             assert trial.state.name == "COMPLETE"
+
+
+def test_a_trial_below_the_completed_ones_is_pruned_and_its_result_is_json():
+    reference = [(1e9, dict.fromkeys(range(1, CHECKPOINTS + 1), 1e9))] * 4  # four completed, far better trials
+    result = run_trial(load_tree("moving"), "hierac_envs/Moving-v0", {"n_envs": 4, "n_steps": 128}, steps=2048,
+                       seed=0, episodes=2, metric="return", reference=reference)  # fmt: skip
+    assert result["pruned"] is True and "value" not in result and result["steps"] < 2048
+    assert json.loads(json.dumps(result))["pruned"] is True
