@@ -72,7 +72,7 @@ def run_trial(tree: ActionTree, env: str, config: dict[str, Any], steps: int, se
     """Train and score one trial, pruned on its curve against ``reference`` (the completed trials' values and
     curves); returns ``{"pruned", "curve", "value", "eval", "train_time", "steps"}``."""
     import hierac_envs  # noqa: F401  (registers the bundled tasks in this worker)
-    from hierac.train import train
+    from hierac.api import train
 
     judge, curve, pruned = _judge(reference), {}, False
     key, eval_key = METRICS[metric]
