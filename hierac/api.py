@@ -65,39 +65,12 @@ def train(
         ResumeMismatch: ``resume`` with another tree, config or env than the run's.
         ValueError: an unknown ``algo``, or an option the baseline does not support.
     """
-    if algo != "hppo":
-        if algo not in BASELINES:
-            raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
-        unsupported = {
-            "run_dir": run_dir,
-            "resume": resume,
-            "on_episode": on_episode,
-            "stop_at_success": stop_at_success,
-        }
-        if given := [name for name, value in unsupported.items() if value is not None]:
-            raise ValueError(f"{', '.join(given)}: only supported for algo='hppo' so far, not {algo!r}")
-        return BASELINES[algo](
-            tree,
-            env,
-            total_steps=total_steps,
-            seed=seed,
-            config=config,
-            codec=codec,
-            verbose=verbose,
-            on_update=on_update,
-        )
-    return train_hppo(
-        tree,
-        env,
-        total_steps=total_steps,
-        seed=seed,
-        config=config,
-        codec=codec,
-        verbose=verbose,
-        run_dir=run_dir,
-        resume=resume,
-        checkpoint_every=checkpoint_every,
-        on_update=on_update,
-        on_episode=on_episode,
-        stop_at_success=stop_at_success,
-    )
+    common = dict(total_steps=total_steps, seed=seed, config=config, codec=codec, verbose=verbose, on_update=on_update)
+    hppo_only = dict(run_dir=run_dir, resume=resume, on_episode=on_episode, stop_at_success=stop_at_success)
+    if algo == "hppo":
+        return train_hppo(tree, env, **common, **hppo_only, checkpoint_every=checkpoint_every)
+    if algo not in BASELINES:
+        raise ValueError(f"unknown algo {algo!r}; known: {['hppo', *sorted(BASELINES)]}")
+    if given := [name for name, value in hppo_only.items() if value is not None]:
+        raise ValueError(f"{', '.join(given)}: only supported for algo='hppo' so far, not {algo!r}")
+    return BASELINES[algo](tree, env, **common)
