@@ -26,7 +26,8 @@ import hierac_envs  # noqa: F401  (registers hierac_envs/Football3Level-v0)
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "hierac_envs/Football3Level-v0"
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001}  # the rest: HPPOConfig defaults (8 envs, 128 steps, ...)
+# the rest: HPPOConfig defaults (8 envs, 128 steps, ...); the Gaussian std as the figures above were measured with
+CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001, "state_std": False, "init_log_std": 0.0}
 
 
 def main() -> None:

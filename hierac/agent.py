@@ -14,7 +14,7 @@ import numpy as np
 import torch
 from pydantic import BaseModel
 
-from hierac.config import HPPOConfig
+from hierac.config import HPPOConfig, saved_config
 from hierac.envloop import EnvLoop
 from hierac.masks import INFO_KEYS, read_masks
 from hierac.nn import torch_threads
@@ -190,7 +190,8 @@ class BaseAgent:
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> BaseAgent:
         """The agent a :meth:`state_dict` describes."""
-        config = cls.config_cls(**state["config"])
+        fields = saved_config(state["config"]) if cls.config_cls is HPPOConfig else state["config"]
+        config = cls.config_cls(**fields)
         agent = cls(load_tree(state["tree"]), int(state["obs_size"]), config, state["codec"])
         agent._load_state(state)
         agent.obs_rms.load_state_dict(state["obs_rms"])  # its arrays read the saved tensors

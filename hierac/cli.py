@@ -8,6 +8,7 @@
     hierac plot runs/moving_Moving_seed0 runs/moving_Moving_seed1 --out curves.png
     hierac table ...
     hierac tune ...
+    hierac suite ...
 
 Exit codes: 0 success; 2 a usage or input mistake, reported as one line on stderr that says what to fix;
 1 an unexpected error (with its traceback); 130 interrupted (a run folder can then be resumed).
@@ -16,6 +17,7 @@ Exit codes: 0 success; 2 a usage or input mistake, reported as one line on stder
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import pickle
 import sys
@@ -307,17 +309,18 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_table(argv: Sequence[str]) -> int:
-    """``hierac table ...``: hand the arguments to the results-table runner, :func:`hierac.table.main`."""
+def cmd_runner(command: str, argv: Sequence[str]) -> int:
+    """``hierac table ...`` or ``hierac suite ...``: hand the arguments to :func:`hierac.table.main` (the
+    results-table runner) or :func:`hierac.suite.main` (the defaults suite)."""
+    module = f"hierac.{command}"
     try:
-        import hierac.table as table
+        runner = importlib.import_module(module)
     except ModuleNotFoundError as exc:
-        if exc.name not in ("hierac.table", "hierac"):
+        if exc.name not in (module, "hierac"):
             raise
-        print("error: `hierac table` needs hierac.table (the results-table runner), which this install lacks",
-              file=sys.stderr)  # fmt: skip
+        print(f"error: `hierac {command}` needs {module}, which this install lacks", file=sys.stderr)
         return 2
-    return int(table.main(list(argv)) or 0)
+    return int(runner.main(list(argv)) or 0)
 
 
 def cmd_tune(argv: Sequence[str]) -> int:
@@ -442,6 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("table", help="the results-table runner (hierac table --help for its options)", add_help=False)
     sub.add_parser("tune", help="tune H-PPO's settings on an env with Optuna (hierac tune --help)", add_help=False)
+    sub.add_parser("suite", help="the defaults suite (hierac suite --help for its options)", add_help=False)
     return parser
 
 
@@ -456,8 +460,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``hierac`` command line; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        if argv[:1] == ["table"]:
-            return cmd_table(argv[1:])
+        if argv[:1] in (["table"], ["suite"]):
+            return cmd_runner(argv[0], argv[1:])
         if argv[:1] == ["tune"]:
             return cmd_tune(argv[1:])
         args = build_parser().parse_args(argv)

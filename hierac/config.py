@@ -69,9 +69,13 @@ class HPPOConfig(BaseModel):
     critic_hidden_sizes: tuple[int, ...] | None = Field(None, description="Critic trunk sizes; None: as hidden_sizes.")
     share_encoder: bool = Field(False, description="Critic on the actor's encoder instead of its own trunk.")
     activation: Literal["tanh", "relu"] = Field("tanh", description="Hidden activation.")
-    init_log_std: float = Field(0.0, description="Initial log-std of Gaussian heads (normalised [-1, 1] space).")
+    init_log_std: float = Field(
+        -0.7, description="Initial log-std of Gaussian heads (normalised [-1, 1] space): std 0.5 (arXiv 2006.05990)."
+    )
     state_std: bool = Field(
-        False, description="Gaussian log-std from the state (a linear layer on the encoding) instead of one parameter."
+        True,
+        description="Gaussian log-std from the state (a linear layer on the encoding): Adam moves one log-std "
+        "parameter by about the learning rate per step, a layer's many weights move it far faster.",
     )
     min_std: float = Field(
         0.01, gt=0, description="Floor of a Gaussian head's std (normalised space): exploration never collapses."
@@ -114,6 +118,12 @@ def check_node_keys(config: BaseModel, node_names: Sequence[str], tree: str = "t
                 f"config key {key!r} names node(s) {unknown} that {tree} does not have; "
                 f"its nodes are {list(node_names)}"
             )
+
+
+def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
+    """The fields of a config saved with an agent or a run folder (every field of its time), read today: a
+    saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter."""
+    return {"state_std": False, **fields}
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

@@ -7,6 +7,7 @@ touched. :func:`format_tree` is plain text and needs nothing.
 
 from __future__ import annotations
 
+import math
 import re
 import textwrap
 from collections.abc import Sequence
@@ -189,6 +190,45 @@ def plot_trials(trials: Sequence[tuple[int, float, str]], out_png: str | Path, m
     if trials:
         ax.legend(loc="best", fontsize="small")
     ax.grid(alpha=0.3)
+    return _save(fig, out_png)
+
+
+def plot_panels(
+    panels: dict[str, dict[str, list[list[dict[str, float]]]]], out_png: str | Path, targets: dict[str, float]
+) -> Path:
+    """Training success against env steps, one panel per key of ``panels`` (a task) with its curves grouped
+    by label as in :func:`plot_groups`, and a dashed line at the panel's ``targets`` rate (a fraction)."""
+    columns = min(4, len(panels))
+    rows = math.ceil(len(panels) / columns)
+    fig = _figure(3.6 * columns, 2.8 * rows + 0.6)
+    from matplotlib.ticker import EngFormatter, PercentFormatter
+
+    axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False)).ravel()
+    labels = list(dict.fromkeys(label for groups in panels.values() for label in groups))
+    for ax, (panel, groups) in zip(axes, panels.items()):
+        for label, runs in groups.items():
+            curve = aggregate([_curve(rows, "success_rate") for rows in runs])
+            _draw_band(ax, curve, f"C{labels.index(label) % 10}", label)
+        ax.axhline(targets[panel], color="grey", linestyle="--", linewidth=1)
+        ax.set_title(panel, fontsize=10)
+        ax.set_ylim(-0.03, 1.03)
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))
+        ax.yaxis.set_major_formatter(PercentFormatter(1.0))
+        ax.grid(alpha=0.3)
+    for ax in axes[len(panels) :]:
+        ax.set_visible(False)
+    handles: dict[str, Any] = {}  # one line per label, from whichever panel has it
+    for ax in axes:
+        for line in ax.lines:
+            handles.setdefault(line.get_label(), line)
+    fig.legend(
+        handles=[handles[label] for label in labels if label in handles],
+        loc="outside lower center",
+        ncols=min(4, len(labels)),
+        frameon=False,
+    )
+    fig.suptitle("training success (last 100 episodes) against env steps; mean over seeds, band: min to max; "
+                 "dashed: target", fontsize=10)  # fmt: skip
     return _save(fig, out_png)
 
 

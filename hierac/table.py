@@ -55,12 +55,13 @@ class Task:
 
 
 # H-PPO settings per task (the rest: HPPOConfig defaults); what was tried, with figures: results/tuning.md
+PARAM_STD = {"state_std": False, "init_log_std": 0.0}  # the Gaussian std these settings were tuned and measured with
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"action": 0.01, "accelerate": 0.02, "turn": 0.02},
                "anneal_ent": True, "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02},
-               "hidden_sizes": (128, 128)}  # fmt: skip
-CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01}
+               "hidden_sizes": (128, 128), **PARAM_STD}  # fmt: skip
+CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01, **PARAM_STD}
 CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}  # annealed, the greedy policy no longer trails the sampled one
-FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001}  # Football3Level (and the tree study's two levels)
+FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001, **PARAM_STD}  # Football3Level, the tree study
 HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # with 0.001 one seed in three never scored
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per vector step, so each
 # transition is replayed about once on average.

@@ -13,7 +13,7 @@ import torch
 
 from hierac import hppo
 from hierac.agent import Agent
-from hierac.config import HPPOConfig, check_node_keys, load_config
+from hierac.config import HPPOConfig, check_node_keys, load_config, saved_config
 from hierac.envloop import EnvLoop, EpisodeCallback
 from hierac.nn import torch_threads
 from hierac.normalization import RunningMeanStd
@@ -301,9 +301,9 @@ def train_hppo(
     state = None
     if resume is not None:
         run_dir = resume
-        saved_tree, saved_config, meta = RunFolder(resume).read()
+        saved_tree, saved, meta = RunFolder(resume).read()
         tree = saved_tree if tree is None else tree
-        config = saved_config if config is None else config
+        config = saved_config(saved) if config is None else config
         seed = meta.get("seed") if seed is None else seed
         state = RunFolder(resume).load_checkpoint()
     trainer = Trainer(

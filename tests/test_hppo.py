@@ -96,8 +96,10 @@ def test_entropy_weights_reach_the_update():
     assert not torch.allclose(_updated(0.0, **late)[0], plain)
     annealed = {"ent_coef": 0.5, "anneal_ent": True}
     assert not torch.allclose(_updated(0.5, **annealed)[0], _updated(0.0, **annealed)[0])
-    # a negative late weight sharpens every node: lower entropy than after the same update without it
-    _, sharpened = _updated(0.5, **late, late_ent_coef=-0.5)
+    # a negative late weight sharpens every node: lower entropy than after the same update without it (no global
+    # clip here: the Gaussians' state-dependent log-stds have large entropy gradients that would take all of it)
+    _, plain_entropy = _updated(ent_coef=0.0, max_grad_norm=1e6)
+    _, sharpened = _updated(0.5, **late, late_ent_coef=-0.5, max_grad_norm=1e6)
     assert (sharpened < plain_entropy).all(), (sharpened, plain_entropy)
 
 
@@ -215,7 +217,8 @@ def test_the_numpy_actor_samples_the_distributions_the_torch_policy_evaluates():
             conditioned = torch.cat([features, torch.eye(2)[choice : choice + 1]], -1)
             mean = gaussian.mean(conditioned)[0].numpy()
             np.testing.assert_allclose(continuous[rows].mean(0), mean, atol=0.02)  # the two means differ by 0.13
-            np.testing.assert_allclose(continuous[rows].std(0), np.exp(gaussian.log_std.numpy()), rtol=0.05)
+            std = gaussian.log_std(conditioned)[0].exp().numpy()  # a state-dependent std
+            np.testing.assert_allclose(continuous[rows].std(0), std, rtol=0.05)
             b_probs = torch.softmax(policy.heads["b"].logits(conditioned), -1)[0].numpy()
             np.testing.assert_allclose(np.bincount(discrete[rows, b], minlength=3) / rows.sum(), b_probs, atol=0.02)
     greedy, greedy_continuous = policy.actor()(obs[:1], None, True, np.random.default_rng(2))

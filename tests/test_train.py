@@ -145,6 +145,18 @@ def test_save_and_load_give_the_same_greedy_actions(tmp_path):
         hierac.load_agent(tmp_path / "missing.pt")
 
 
+def test_an_agent_saved_before_the_state_dependent_std_loads_with_its_log_std_parameter(tmp_path):
+    agent = hierac.train(contextual.TWO_LEVEL_TREE, contextual.TwoLevelConcat, total_steps=256, seed=0, verbose=0,
+                         config={**FAST, "state_std": False})  # fmt: skip
+    state = agent.state_dict()
+    del state["config"]["state_std"]  # as an agent file of that time holds it
+    torch.save(state, tmp_path / "old.pt")
+    loaded = hierac.load_agent(tmp_path / "old.pt")
+    assert not loaded.config.state_std
+    obs, info = contextual.TwoLevelConcat().reset(seed=0)
+    assert repr(loaded.act(obs, info)) == repr(agent.act(obs, info))
+
+
 def test_evaluate_without_success_info_and_stochastic():
     agent = hierac.train(None, "CartPole-v1", total_steps=256, seed=0, config=dict(n_envs=2, n_steps=64), verbose=0)
     stats = agent.evaluate("CartPole-v1", episodes=7, seed=0, deterministic=False)
