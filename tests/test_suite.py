@@ -14,10 +14,10 @@ def test_quick_suite_writes_cells_report_and_plot_and_resumes(tmp_path, capsys):
     cell = json.loads((tmp_path / "cells" / "defaults" / "aim" / "seed0.json").read_text())
     assert cell["label"] == "defaults" and cell["eval"]["episodes"] == 4 and cell["curve"][-1]["steps"] >= 512
     assert cell["config"]["learning_rate"] > 0  # every field is recorded, whatever the defaults become
-    assert suite.main([*argv, "--set", '{"init_log_std": -0.7}', "--label", "std0.5"]) == 0
+    assert suite.main([*argv, "--set", '{"init_log_std": -1.5}', "--label", "std0.22"]) == 0
     text = (tmp_path / "defaults.md").read_text()
-    assert "| aim | defaults |" in text and "| deep_tree | std0.5 |" in text
-    assert "- `defaults`: HPPOConfig()" in text and "- `std0.5`: HPPOConfig(init_log_std=-0.7)" in text
+    assert "| aim | defaults |" in text and "| deep_tree | std0.22 |" in text
+    assert "- `defaults`: HPPOConfig()" in text and "- `std0.22`: HPPOConfig(init_log_std=-1.5)" in text
     assert (tmp_path / "defaults.png").stat().st_size > 0
     capsys.readouterr()
     assert suite.main(argv) == 0  # a rerun finds every cell done
