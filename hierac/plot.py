@@ -227,8 +227,7 @@ def plot_panels(
         ncols=min(4, len(labels)),
         frameon=False,
     )
-    fig.suptitle("training success (last 100 episodes) against env steps; mean over seeds, band: min to max; "
-                 "dashed: target", fontsize=10)  # fmt: skip
+    fig.suptitle("training success (last 100 episodes), mean over seeds\nband: min to max; dashed: target", fontsize=9)
     return _save(fig, out_png)
 
 
