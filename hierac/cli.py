@@ -174,8 +174,7 @@ def _load_agent(path: Path) -> hierac.BaseAgent:
 
 
 def _one_torch_thread() -> None:
-    """Acting is small batched forward passes: extra intra-op threads only contend (on a busy 2-core machine
-    a 20-episode Moving evaluation measured 58 s with 2 threads and 1.9 s with 1)."""
+    """Acting is small batched forward passes: extra intra-op threads only contend on a busy machine."""
     torch.set_num_threads(1)
 
 

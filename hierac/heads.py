@@ -6,8 +6,8 @@ A discrete node gets a :class:`CategoricalHead`; a continuous node a :class:`Con
 A head maps the shared encoding of the state to a distribution over its node's choice. Its torch
 ``forward`` evaluates given actions (``(log_prob, entropy)``, each with a leading batch dimension) for the
 loss; its ``sampler`` chooses actions in numpy, on views of the same weights, for rollouts and acting: at
-rollout batch sizes torch's per-op overhead is most of the cost (``python benchmarks/micro.py``: 50 us for
-the numpy actor of the CartPole policy at batch 8, 303 us for its torch forward). Heads know nothing of PPO.
+rollout batch sizes torch's per-op overhead is most of the cost (``python benchmarks/micro.py`` times
+the numpy actor against the torch forward at batch 8). Heads know nothing of PPO.
 """
 
 from __future__ import annotations

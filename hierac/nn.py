@@ -77,8 +77,7 @@ def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
 @contextmanager
 def torch_threads(n: int) -> Iterator[None]:
     """``torch.set_num_threads(n)`` inside the block, restored after: the small networks here run fastest on
-    one thread, and extra threads spin against the envs on a loaded machine (measured: evaluation ran 30x
-    slower with torch's default thread count on a busy 2-core machine)."""
+    one thread, and extra threads spin against the envs on a loaded machine."""
     previous = torch.get_num_threads()
     torch.set_num_threads(n)
     try:

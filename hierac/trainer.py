@@ -78,7 +78,7 @@ class Trainer:
             self.agent.codec = self.codec  # act() answers in the env's own format
             self.agent.rng = np.random.default_rng(seed)
             self.policy = self.agent.policy
-            # fused Adam: one kernel for all parameters (measured ~30% faster per step than the default on CPU)
+            # fused Adam: one kernel for all parameters instead of one per tensor
             self.optimizer = torch.optim.Adam(
                 self.policy.parameters(), lr=config.learning_rate, eps=config.adam_eps, fused=True
             )

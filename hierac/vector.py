@@ -84,7 +84,7 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
     observations, rewards, flags and infos (``final_obs``, ``final_info`` and every ``_key`` mask, built by
     the same ``_add_info``), without the per-env checks of the other autoreset modes, the merging of empty
     infos and the deep copy of the observation array (a Tuple or Dict observation is still deep-copied).
-    ``python benchmarks/micro.py``: 208 against 247 us per step of 8 CartPole-v1 envs.
+    ``python benchmarks/micro.py`` times both on 8 CartPole-v1 envs.
     """
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]]):

@@ -171,7 +171,7 @@ class Learner:
         self._params = {name: list(net.parameters()) for name, net in agent.networks.items()}
         self._target_params = {name: list(net.parameters()) for name, net in self.target.items()}
         self.optimizers = {
-            name: torch.optim.Adam(self._params[name], lr=lr, fused=True)  # one kernel: measured faster here
+            name: torch.optim.Adam(self._params[name], lr=lr, fused=True)  # fused: one kernel for all parameters
             for name, lr in self.learning_rates().items()
         }
 
