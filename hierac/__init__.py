@@ -19,6 +19,7 @@ if _typing.TYPE_CHECKING:  # what type checkers and editors see; at run time __g
     from hierac.config import PAPER_HIDDEN_SIZES, HPPOConfig, load_config
     from hierac.errors import (
         ActionMaskError,
+        EnvOutputError,
         MissingDependency,
         NonFiniteError,
         ObservationSpaceError,
@@ -44,6 +45,7 @@ _MODULES = {
     "hierac.config": ["PAPER_HIDDEN_SIZES", "HPPOConfig", "load_config"],
     "hierac.errors": [
         "ActionMaskError",
+        "EnvOutputError",
         "MissingDependency",
         "NonFiniteError",
         "ObservationSpaceError",
@@ -73,6 +75,7 @@ __all__ = [
     "Codec",
     "ContinuousNode",
     "DiscreteNode",
+    "EnvOutputError",
     "HPPOConfig",
     "HybridActorCritic",
     "MissingDependency",

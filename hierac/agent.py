@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from pydantic import BaseModel
 
+from hierac import arguments
 from hierac.config import HPPOConfig, saved_config
 from hierac.envloop import EnvLoop
 from hierac.masks import INFO_KEYS, read_masks
@@ -126,8 +127,10 @@ class BaseAgent:
             ``episodes``, ``success_rate`` (None if the env never reports ``info["success"]``),
             ``mean_return``, ``std_return``, ``mean_length``.
         """
+        episodes, seed = arguments.count("episodes", episodes), arguments.seed("seed", seed)
         if n_envs is None:  # an env instance without a spec cannot be copied: evaluate on it alone
             n_envs = 1 if isinstance(env, gym.Env) and env.spec is None else min(8, episodes)
+        n_envs = arguments.count("n_envs", n_envs)
         envs, owned = make_vector_env(env, n_envs)
         rng = self.rng if seed is None else np.random.default_rng(seed)
         try:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hierac import arguments
 from hierac.agent import AGENTS, BaseAgent, load_agent
 from hierac.baselines import BASELINES  # importing the baselines registers their agents in AGENTS for load_agent
 from hierac.config import HPPOConfig
@@ -65,6 +66,10 @@ def train(
         ResumeMismatch: ``resume`` with another tree, config or env than the run's.
         ValueError: an unknown ``algo``, or an option the baseline does not support.
     """
+    total_steps = arguments.count("total_steps", total_steps)
+    seed = arguments.seed("seed", seed)
+    checkpoint_every = arguments.count("checkpoint_every", checkpoint_every)
+    stop_at_success = arguments.fraction("stop_at_success", stop_at_success)
     common = dict(total_steps=total_steps, seed=seed, config=config, codec=codec, verbose=verbose, on_update=on_update)
     hppo_only = dict(run_dir=run_dir, resume=resume, on_episode=on_episode, stop_at_success=stop_at_success)
     if algo == "hppo":

@@ -35,6 +35,11 @@ class ResumeMismatch(ValueError):
     """A run folder resumed with another tree, config or env than it was started with; the message names each."""
 
 
+class EnvOutputError(ValueError):
+    """An env returned a value its spaces do not allow (an observation of another shape, a reward that is not
+    a number); the message names the env, its index in the vector env and what was expected."""
+
+
 class MissingDependency(ImportError):
     """An optional dependency needed for this feature is not installed; the message says how to install it."""
 

@@ -14,7 +14,7 @@ from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, Vecto
 from gymnasium.vector.utils import concatenate, iterate
 
 from hierac.config import ConfigT
-from hierac.errors import NonFiniteError, ObservationSpaceError
+from hierac.errors import EnvOutputError, NonFiniteError, ObservationSpaceError
 from hierac.inference import infer_tree
 from hierac.observations import ObsEncoder
 from hierac.spaces import Codec, make_codec
@@ -89,13 +89,30 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]]):
         super().__init__(env_fns, autoreset_mode=AutoresetMode.SAME_STEP)
+        space = self.single_observation_space
+        self._obs_shape = space.shape if isinstance(space, gym.spaces.Box) else None
+
+    def _check(self, i: int, obs: Any, reward: Any) -> None:
+        """An env's reward is a number (the loops check that it is finite) and its Box observation has the space's
+        shape and a numeric dtype: checked here, where the env index is known, instead of failing inside numpy."""
+        value = np.asarray(reward)
+        if value.ndim != 0 or value.dtype.kind not in "biuf":
+            raise EnvOutputError(f"env {i} ({env_name(self.envs[i])!r}) returned the reward {reward!r}: not a number")
+        if self._obs_shape is not None:
+            array = np.asarray(obs)
+            if array.shape != self._obs_shape or not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+                raise EnvOutputError(
+                    f"env {i} ({env_name(self.envs[i])!r}) returned an observation of shape {array.shape} and dtype "
+                    f"{array.dtype}; its observation space is {self.single_observation_space!r}"
+                )
 
     def step(self, actions):
         infos: dict[str, Any] = {}
         rewards, terminations, truncations = self._rewards, self._terminations, self._truncations
         for i, (env, action) in enumerate(zip(self.envs, iterate(self.action_space, actions))):
-            obs, rewards[i], terminated, truncated, info = env.step(action)
-            terminations[i], truncations[i] = terminated, truncated
+            obs, reward, terminated, truncated, info = env.step(action)
+            self._check(i, obs, reward)
+            rewards[i], terminations[i], truncations[i] = reward, terminated, truncated
             if terminated or truncated:
                 infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
                 obs, info = env.reset()

@@ -1,11 +1,15 @@
 """The API's edges: a user's own codec through save and load, resuming with other settings, files that are not
-agent files."""
+agent files, arguments and env values checked where they enter."""
+
+import re
 
 import contextual
+import numpy as np
 import pytest
 import torch
 
 import hierac
+from hierac import arguments
 from hierac.spaces import ConcatCodec
 
 TINY = {"n_envs": 2, "n_steps": 32, "n_epochs": 1}
@@ -21,9 +25,9 @@ class OtherConcat(contextual.TwoLevelConcat):
     """Another env with the same spaces."""
 
 
-def _train(**kwargs):
+def _train(env=contextual.TwoLevelConcat, **kwargs):
     kwargs = {"total_steps": 64, "seed": 0, "config": TINY, "verbose": 0, **kwargs}
-    return hierac.train(contextual.TWO_LEVEL_TREE, contextual.TwoLevelConcat, **kwargs)
+    return hierac.train(contextual.TWO_LEVEL_TREE, env, **kwargs)
 
 
 def test_a_custom_codec_survives_save_and_load(tmp_path):
@@ -90,3 +94,60 @@ def test_a_file_that_is_not_an_agent_file_is_refused_naming_it(tmp_path, run, co
         path.write_bytes(content)
     with pytest.raises(ValueError, match=rf"{path} is not a hierac agent file"):
         hierac.load_agent(path)
+
+
+@pytest.mark.parametrize("value", [0, -5, 1.5, "1000", True, None, float("nan")])
+def test_a_budget_that_is_not_a_whole_positive_number_is_refused_naming_it(value):
+    with pytest.raises(ValueError, match=rf"total_steps must be a whole number >= 1, got {re.escape(repr(value))}"):
+        _train(total_steps=value)
+
+
+@pytest.mark.parametrize(("argument", "value"), [("seed", -1), ("seed", "0"), ("seed", 0.5), ("checkpoint_every", 0)])
+def test_bad_seeds_and_counts_are_refused_naming_them(argument, value):
+    with pytest.raises(ValueError, match=rf"^{argument} must be"):
+        _train(**{argument: value})
+    with pytest.raises(ValueError, match=r"^stop_at_success must be None or a number in \(0, 1\]"):
+        _train(stop_at_success=1.5)
+
+
+def test_whole_numbers_written_as_floats_are_accepted():
+    assert arguments.count("total_steps", 1e6) == 1_000_000 and arguments.seed("seed", np.int64(3)) == 3
+
+
+def test_evaluate_refuses_bad_episode_counts_and_seeds():
+    agent = _train()
+    for kwargs, named in [({"episodes": 0}, "episodes"), ({"seed": -3}, "seed"), ({"n_envs": 0}, "n_envs")]:
+        with pytest.raises(ValueError, match=rf"^{named} must be"):
+            agent.evaluate(contextual.TwoLevelConcat, **kwargs)
+
+
+def _misbehaving(reward=None, obs=None):
+    """TwoLevelConcat whose third step returns ``reward`` and/or ``obs`` instead of its own."""
+
+    class Misbehaving(contextual.TwoLevelConcat):
+        steps = 0
+
+        def step(self, action):
+            out = list(super().step(action))
+            Misbehaving.steps += 1
+            if Misbehaving.steps == 3:
+                out[0] = out[0] if obs is None else obs
+                out[1] = out[1] if reward is None else reward
+            return tuple(out)
+
+    return Misbehaving
+
+
+@pytest.mark.parametrize(
+    ("env", "error", "message"),
+    [
+        (_misbehaving(reward="1"), hierac.EnvOutputError, r"env \d \('Misbehaving'\) returned the reward '1': not a"),
+        (_misbehaving(reward=np.ones(2)), hierac.EnvOutputError, r"returned the reward array\(\[1., 1.\]\): not a"),
+        (_misbehaving(reward=float("inf")), hierac.NonFiniteError, r"'Misbehaving' returned a non-finite reward"),
+        (_misbehaving(obs=np.zeros(5, np.float32)), hierac.EnvOutputError, r"observation of shape \(5,\) and dtype"),
+        (_misbehaving(obs=np.array(["a"] * 3)), hierac.EnvOutputError, r"observation of shape \(3,\) and dtype <U1"),
+    ],
+)
+def test_env_values_outside_its_spaces_are_refused_naming_the_env(env, error, message):
+    with pytest.raises(error, match=message):
+        _train(env=env)
