@@ -14,7 +14,7 @@ def _integer(value: Any) -> int | None:
         return None
     if isinstance(value, Integral):
         return int(value)
-    return int(value) if math.isfinite(value) and float(value).is_integer() else None
+    return int(float(value)) if math.isfinite(value) and float(value).is_integer() else None
 
 
 def count(name: str, value: Any, minimum: int = 1) -> int:

@@ -42,7 +42,7 @@ def _duration(seconds: float) -> str:
 def _number(value: Any, spec: str) -> str:
     """``value`` formatted with ``spec``, or ``-`` when missing or NaN (no episode has finished yet)."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
-        width = re.match(r"[<>^]?(\d*)", spec).group(1)  # keep the column's width in plain lines
+        width = re.sub(r"^[<>^]?(\d*).*$", r"\1", spec)  # keep the column's width in plain lines
         return format("-", f">{width}") if width else "-"
     return format(int(value) if spec.endswith("d") else value, spec)
 
