@@ -44,13 +44,13 @@ def seed(name: str, value: Any) -> int | None:
 
 
 def fraction(name: str, value: Any) -> float | None:
-    """None, or a number in (0, 1] (a success rate to stop at).
+    """None, or a number in [0, 1] (a success rate to stop at).
 
     Raises:
         ValueError: naming ``name`` and what was given.
     """
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 < float(value) <= 1.0:
-        raise ValueError(f"{name} must be None or a number in (0, 1], e.g. 0.95, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= float(value) <= 1.0:
+        raise ValueError(f"{name} must be None or a number in [0, 1], e.g. 0.95, got {value!r}")
     return float(value)

@@ -106,7 +106,7 @@ def test_a_budget_that_is_not_a_whole_positive_number_is_refused_naming_it(value
 def test_bad_seeds_and_counts_are_refused_naming_them(argument, value):
     with pytest.raises(ValueError, match=rf"^{argument} must be"):
         _train(**{argument: value})
-    with pytest.raises(ValueError, match=r"^stop_at_success must be None or a number in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"^stop_at_success must be None or a number in \[0, 1\]"):
         _train(stop_at_success=1.5)
 
 
