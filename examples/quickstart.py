@@ -10,7 +10,7 @@ parent``). Training runs 1M env steps; the greedy policy (the most likely option
 every Gaussian) then plays 500 episodes.
 
 Seen from fresh clones with the README's first command (seed 0, a shared 2-core machine): 1M env steps in
-272-324 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in another). With
+272-568 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in two). With
 ``--steps 500000`` seed 0 once ended at 96% training success but 78.4% greedy: the greedy policy needs the
 longer run to sharpen.
 

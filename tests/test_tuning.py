@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from hierac.config import load_config
+from hierac.config import HPPOConfig, load_config
 from hierac.tree import load_tree
 from hierac.tuning import CHECKPOINTS, run_trial, tune
 
@@ -40,12 +40,13 @@ def test_tune_writes_the_study_and_best_yaml_and_resumes(tmp_path, capsys):
 
 def test_failing_trials_are_recorded_with_their_error_and_the_study_goes_on(tmp_path):
     # 1000 minibatches of a 512-transition batch: the config refuses; a log-std of 1000: the loss is not finite
-    space = {"n_minibatches": {"choices": [4, 1000]}, "init_log_std": {"choices": [0.0, 1000.0]}}
+    default = HPPOConfig().init_log_std  # the base config's values are choices, so trial 0 is that config
+    space = {"n_minibatches": {"choices": [4, 1000]}, "init_log_std": {"choices": [default, 1000.0]}}
     tune(*MOVING, trials=4, out=tmp_path, space=space, seed=1, **TINY)  # seed 1: the sampler picks each kind
     study = load_study(tmp_path)
     assert len(study.trials) == 4
     kinds = [(t.params["n_minibatches"], t.params["init_log_std"]) for t in study.trials]
-    assert kinds[0] == (4, 0.0) and (4, 1000.0) in kinds and kinds[-1][0] == 1000
+    assert kinds[0] == (4, default) and (4, 1000.0) in kinds and kinds[-1][0] == 1000
     for trial in study.trials:
         if trial.params["n_minibatches"] == 1000:
             assert trial.state.name == "FAIL" and "smaller than n_minibatches" in trial.user_attrs["error"]
