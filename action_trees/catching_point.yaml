@@ -4,5 +4,5 @@ root:
   kind: discrete
   name: action
   options:
-    move: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}, not_periodic: [direction]}
+    move: {kind: continuous, params: {direction: [-3.141592653589793, 3.141592653589793]}, periodic: [direction]}
     catch: null

@@ -26,8 +26,9 @@ import hierac_envs  # noqa: F401  (registers hierac_envs/Football3Level-v0)
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "hierac_envs/Football3Level-v0"
-# the rest: HPPOConfig defaults (8 envs, 128 steps, ...); the Gaussian std as the figures above were measured with
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001, "state_std": False, "init_log_std": 0.0}
+# the rest: HPPOConfig defaults (8 envs, 128 steps, ...); the Gaussian std and no entropy pull, as the figures
+# above were measured with
+CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001, "state_std": False, "init_log_std": 0.0, "target_entropy": None}
 
 
 def main() -> None:

@@ -11,7 +11,7 @@ other episode seeds): seeds 0 / 1 / 2 ended at 100% greedy and 100% stochastic s
 (the paper's H-PPO: 99.98%), 4.9-7.1 min of training each with three other runs on the 2 cores. Without
 the annealing: 99.6 / 98.6 / 99.0% greedy. With Gaussian directions and no annealing: 67.8 / 66.4 / 93.4%
 greedy; the Gaussian mean must jump across the seam at +-pi somewhere, and points the wrong way near the
-jump. HPPOConfig's defaults (lr 3e-4, no entropy bonus) had won 2.6% greedy with Gaussian directions.
+jump. With lr 3e-4, no entropy bonus and Gaussian directions: 2.6% greedy (results/tuning.md).
 """
 
 from _common import train_and_evaluate

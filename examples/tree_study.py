@@ -33,13 +33,13 @@ import numpy as np
 
 from hierac.cells import add_arguments, load_results, options, run_cells
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, PARAM_STD, Task, first_reach, table_cell
+from hierac.table import FOOTBALL_HPPO, TUNED_WITH, Task, first_reach, table_cell
 
 ROOT = Path(__file__).resolve().parent.parent
 # Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md). Moving: lr 1e-3 and a bonus on
 # the Gaussian heads, without the table's larger networks and schedules; its cells stop at the paper's 90.45%.
 FOOTBALL = FOOTBALL_HPPO
-MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, **PARAM_STD}
+MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, **TUNED_WITH}
 
 RUNS = {
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000, FOOTBALL),

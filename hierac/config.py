@@ -23,7 +23,7 @@ class HPPOConfig(BaseModel):
     n_steps: int = Field(128, ge=1, description="Steps per env per rollout; the batch is n_envs * n_steps.")
     vectorization: Literal["sync", "async"] = Field("sync", description="gymnasium vector env mode for own envs.")
     # optimisation
-    learning_rate: float = Field(3e-4, gt=0, description="Adam learning rate.")
+    learning_rate: float = Field(1e-3, gt=0, description="Adam learning rate.")
     anneal_lr: bool = Field(True, description="Anneal the learning rate linearly to 0 over training.")
     n_epochs: int = Field(4, ge=1, description="Passes over each rollout.")
     n_minibatches: int = Field(4, ge=1, description="Minibatches per epoch.")
@@ -52,6 +52,20 @@ class HPPOConfig(BaseModel):
         description="Entropy weight from ent_stop_frac on, like ent_coef (0: no bonus). A negative weight sharpens "
         "the policy, so that the greedy policy it is evaluated with is the one it trained with.",
         json_schema_extra=PER_NODE,
+    )
+    target_entropy: tuple[float, float] | None = Field(
+        (0.5, 0.0),
+        description="Discrete nodes: the mean normalised entropy (the entropy over the log of the number of open "
+        "options, 1 for uniform) that each is pulled toward, going linearly from the first value at the start of "
+        "training to the second at target_entropy_until: explored early, near-deterministic at the end, so the "
+        "greedy policy is the one trained. None: no pull.",
+    )
+    target_entropy_until: float = Field(
+        0.75, gt=0, le=1, description="Fraction of training at which target_entropy reaches its second value, "
+        "held from there on (the learning rate, annealed, is still large enough there to follow it).",
+    )
+    entropy_pull: float = Field(
+        1.0, ge=0, description="Weight of the pull: entropy_pull / 2 * (normalised entropy - target)^2 per discrete node."
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
@@ -89,6 +103,8 @@ class HPPOConfig(BaseModel):
             raise ValueError(
                 f"n_envs * n_steps = {self.batch_size} is smaller than n_minibatches = {self.n_minibatches}"
             )
+        if self.target_entropy is not None and not all(0 <= f <= 1 for f in self.target_entropy):
+            raise ValueError(f"target_entropy {self.target_entropy} must be two fractions in [0, 1] (or None)")
         return self
 
     @property
@@ -122,8 +138,9 @@ def check_node_keys(config: BaseModel, node_names: Sequence[str], tree: str = "t
 
 def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     """The fields of a config saved with an agent or a run folder (every field of its time), read today: a
-    saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter."""
-    return {"state_std": False, **fields}
+    saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter; one
+    without ``target_entropy`` trained with no entropy pull."""
+    return {"state_std": False, "target_entropy": None, **fields}
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

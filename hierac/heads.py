@@ -29,6 +29,8 @@ _LOG_2PI_OVER_PI = math.log(2.0)  # von Mises normaliser 2*pi, less the log-Jaco
 
 # (x (B, in_dim) float32, mask (B, k) bool or None, deterministic, rng) -> the chosen actions, batch first
 Sampler = Callable[[np.ndarray, "np.ndarray | None", bool, np.random.Generator], np.ndarray]
+# (batch, deterministic, rng) -> None: draws from rng what sampling ``batch`` rows would, and computes nothing
+Idler = Callable[[int, bool, np.random.Generator], None]
 
 
 class Head(nn.Module):
@@ -46,6 +48,12 @@ class Head(nn.Module):
         """A numpy function that samples actions (or takes the mode if ``deterministic``) from the head's
         current distribution, on views of its weights."""
         raise NotImplementedError
+
+    def idler(self) -> Idler | None:
+        """For a head on no row's executed path: a function that draws what its sampler would and computes
+        nothing, so a seeded run is the same whether the head is skipped or not; None where the number of
+        draws depends on the distribution (the head is then sampled anyway)."""
+        return None
 
 
 class CategoricalHead(Head):
@@ -76,6 +84,26 @@ class CategoricalHead(Head):
 
         return sample
 
+    def idler(self) -> Idler:
+        size = self.logits.out_features
+
+        def idle(batch, deterministic, rng):
+            if not deterministic:
+                rng.gumbel(size=(batch, size))
+
+        return idle
+
+
+def gaussian_terms(
+    mean: torch.Tensor, log_std: torch.Tensor, action: torch.Tensor, min_log_std: float, entropy: bool
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """``(log_prob, entropy)`` of a diagonal Gaussian at ``action``, summed over the last dimension, with the
+    log-std floored at ``min_log_std`` (the floor: exploration never collapses)."""
+    log_std = log_std.clamp(min=min_log_std)
+    z = (action - mean) / log_std.exp()
+    log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
+    return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
+
 
 class GaussianHead(Head):
     """Diagonal Gaussian over ``size`` parameters in the normalised [-1, 1] space. Its log-std is a learned
@@ -93,12 +121,8 @@ class GaussianHead(Head):
             self.log_std = nn.Parameter(torch.full((size,), float(config.init_log_std)))
 
     def forward(self, x, mask, action, entropy=True):
-        mean = self.mean(x)  # (B, m)
         log_std = self.log_std(x) if self.state_std else self.log_std  # (B, m) or (m,)
-        log_std = log_std.clamp(min=self.min_log_std)  # the floor: exploration never collapses
-        z = (action - mean) / log_std.exp()
-        log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
-        return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
+        return gaussian_terms(self.mean(x), log_std, action, self.min_log_std, entropy)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)
@@ -115,6 +139,15 @@ class GaussianHead(Head):
             return mean + np.exp(np.maximum(raw, self.min_log_std)) * rng.standard_normal(mean.shape, np.float32)
 
         return sample
+
+    def idler(self) -> Idler:
+        size = self.mean.out_features
+
+        def idle(batch, deterministic, rng):
+            if not deterministic:
+                rng.standard_normal((batch, size), np.float32)
+
+        return idle
 
 
 class VonMisesHead(Head):
@@ -189,6 +222,10 @@ class ContinuousHead(Head):
             return out
 
         return sample
+
+    def idler(self) -> Idler | None:
+        # a von Mises sample's draws depend on its concentration
+        return None if self.von_mises is not None or self.gaussian is None else self.gaussian.idler()
 
 
 HEADS: dict[str, type[Head]] = {"discrete": CategoricalHead, "continuous": ContinuousHead}

@@ -3,7 +3,13 @@
 For node n, ``ratio_n = exp(logp_n - logp_n_old)`` and the clipped surrogate
 ``min(ratio_n * A, clip(ratio_n, 1 - eps, 1 + eps) * A)`` is summed over the steps where n was on the executed
 path and divided by the batch size; in the two-level case these are the paper's r^d and r^c objectives.
-``loss = -sum_n surrogate_n + c_v * value_loss - sum_n c_e(n) * entropy_n``.
+``loss = -sum_n surrogate_n + c_v * value_loss - sum_n c_e(n) * entropy_n + sum_d p / 2 * (h_d - h*)^2``:
+the last term pulls each discrete node d's mean normalised entropy ``h_d`` (its entropy over the log of the
+number of options open, so 1 is uniform for any number of options) toward the target ``h*`` of the
+schedule ``target_entropy``. A fixed weight on the raw entropy means different things for nodes of 2 and of
+20 options and at different points of training; the target says how random each discrete choice should be:
+open early, so every option is tried, and near-deterministic at the end, so that the greedy policy an agent
+is judged by is the policy it trained as.
 """
 
 from __future__ import annotations
@@ -64,10 +70,31 @@ def compute_gae(
     return advantages, advantages + values
 
 
+def open_log_sizes(policy: HybridActorCritic, masks: torch.Tensor | None) -> torch.Tensor:
+    """(B, n_heads): for each discrete node the log of the number of options open at each step (the maximum
+    of its entropy there), 0 for continuous nodes."""
+    layout = policy.layout
+    batch = 1 if masks is None else masks.shape[0]
+    columns = []
+    for info in layout.head_nodes:
+        if info.kind != "discrete":
+            columns.append(torch.zeros(batch))
+        elif masks is None:
+            columns.append(torch.full((batch,), float(np.log(info.size))))
+        else:
+            columns.append(masks[:, layout.mask_slices[info.name]].sum(-1).clamp(min=1).float().log())
+    return torch.stack(columns, -1)
+
+
 def hppo_loss(
-    policy: HybridActorCritic, mb: Batch, config: HPPOConfig, ent_coefs: torch.Tensor
+    policy: HybridActorCritic,
+    mb: Batch,
+    config: HPPOConfig,
+    ent_coefs: torch.Tensor,
+    target: float | None = None,
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,))."""
+    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``target``
+    is the normalised entropy the discrete nodes are pulled toward (None: no pull)."""
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous)
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
@@ -105,6 +132,15 @@ def hppo_loss(
     entropy = (out.entropy * weight).sum(0) / n  # (n_heads,)
     loss = pg_loss - (ent_coefs * entropy).sum() + config.vf_coef * v_loss
 
+    # entropy pull, per discrete node over its active steps with a choice (two or more options open)
+    log_size = open_log_sizes(policy, mb.masks)
+    choosing = weight * (log_size > 0)
+    n_choosing = choosing.sum(0)
+    norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
+    if target is not None:
+        pulled = n_choosing > 0
+        loss = loss + config.entropy_pull / 2 * (norm_entropy - target).pow(2)[pulled].sum()
+
     with torch.no_grad():
         n_active = weight.sum(0).clamp(min=1)
         deviation = ratio - 1  # 0 for inactive nodes (their log-ratio is 0)
@@ -113,6 +149,7 @@ def hppo_loss(
             "v_loss": v_loss.detach(),
             "loss": loss.detach(),
             "entropy": entropy.detach(),
+            "norm_entropy": norm_entropy.detach(),  # 0 for continuous nodes
             "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_heads,)
             "clipfrac": (deviation.abs() > eps).sum(0) / n_active,
             "ratio_max_dev": deviation.abs().max(),
@@ -131,6 +168,16 @@ def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float =
     return scale * torch.full((len(node_names),), weights)
 
 
+def entropy_target(config: HPPOConfig, progress: float = 0.0) -> float | None:
+    """The normalised entropy the discrete nodes are pulled toward after ``progress`` (a fraction) of
+    training: ``target_entropy``'s first value at the start, going linearly to its second at
+    ``target_entropy_until``, and held there."""
+    if config.target_entropy is None:
+        return None
+    start, end = config.target_entropy
+    return start + (end - start) * min(1.0, progress / config.target_entropy_until)
+
+
 def update(
     policy: HybridActorCritic,
     optimizer: torch.optim.Optimizer,
@@ -139,11 +186,13 @@ def update(
     progress: float = 0.0,
 ) -> dict[str, float]:
     """Epochs of minibatch updates over one rollout, ``progress`` (a fraction) into training, which sets the
-    entropy weights (:func:`entropy_weights`). Returns diagnostics averaged over minibatches, per node
-    under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``, ``ent_coef/<node>``, plus the first
+    entropy weights (:func:`entropy_weights`) and target (:func:`entropy_target`). Returns diagnostics averaged
+    over minibatches, per node under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``,
+    ``norm_entropy/<node>``, ``ent_coef/<node>``, and ``entropy_target`` (NaN: no pull), plus the first
     minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.head_nodes]
     ent_coefs = entropy_weights(config, names, progress)
+    target = entropy_target(config, progress)
     params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}
     n_updates = 0
@@ -153,7 +202,7 @@ def update(
         shuffled = batch.select(torch.randperm(batch.obs.shape[0]))
         bounds = np.linspace(0, batch.obs.shape[0], config.n_minibatches + 1).astype(int)
         for start, stop in zip(bounds[:-1], bounds[1:]):
-            loss, diag = hppo_loss(policy, shuffled.select(slice(start, stop)), config, ent_coefs)
+            loss, diag = hppo_loss(policy, shuffled.select(slice(start, stop)), config, ent_coefs, target)
             if not torch.isfinite(loss):
                 raise NonFiniteError(
                     f"the H-PPO loss is not finite (pg_loss {diag['pg_loss']:.4g}, v_loss {diag['v_loss']:.4g}); "
@@ -173,7 +222,11 @@ def update(
 
     means = {key: value / n_updates for key, value in sums.items()}
     means["ent_coef"] = ent_coefs
-    out: dict[str, float] = {"first_ratio_max_dev": first_dev, "updates": float(n_updates)}
+    out: dict[str, float] = {
+        "first_ratio_max_dev": first_dev,
+        "updates": float(n_updates),
+        "entropy_target": float("nan") if target is None else target,
+    }
     for key, value in means.items():
         if value.ndim == 0:
             out[key] = float(value)

@@ -9,10 +9,12 @@ import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS
+from hierac.heads import HEADS, ContinuousHead, gaussian_terms
 from hierac.nn import MLP, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
+
+WIDE = 8  # sibling Gaussian heads evaluated as one batch from this many on (fewer: one by one, as cheap)
 
 
 class PolicyOutput(NamedTuple):
@@ -22,6 +24,18 @@ class PolicyOutput(NamedTuple):
     entropy: torch.Tensor | None  # (B, n_heads); None when not asked for
     active: torch.Tensor  # (B, n_heads) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
+
+
+class _Group(NamedTuple):
+    """Sibling Gaussian heads evaluated as one batch (see :meth:`HybridActorCritic._wide_groups`)."""
+
+    parent_column: int  # the parent's column of the discrete row
+    parent_position: int  # the parent's head position
+    condition: int | None  # the node whose one-hot the heads also see
+    of_option: torch.Tensor  # (parent's options,) the member each option is, -1 for options outside the group
+    positions: torch.Tensor  # (G,) each member's head position
+    names: list[str]  # each member's node name
+    columns: torch.Tensor  # (G, size) each member's columns of the continuous row
 
 
 class HybridActorCritic(nn.Module):
@@ -52,6 +66,62 @@ class HybridActorCritic(nn.Module):
             self.critic_trunk = MLP(obs_dim, sizes, config.activation)
             critic_dim = self.critic_trunk.out_dim
         self.critic_out = init_layer(nn.Linear(critic_dim, 1), 1.0)
+        self.groups = self._wide_groups()
+        self.grouped = {position for group in self.groups for position in group.positions.tolist()}
+
+    def _wide_groups(self) -> list[_Group]:
+        """The children of one discrete node whose heads are Gaussians of one size on one input, where there are
+        at least :data:`WIDE` of them (a flat one-of over many parameterized options)."""
+        layout = self.layout
+        position = {info.index: i for i, info in enumerate(layout.head_nodes)}
+        siblings: dict[tuple[int, int, int | None], list[int]] = {}
+        for i, info in enumerate(layout.head_nodes):
+            head = self.heads[info.name]
+            if info.parent in layout.column and isinstance(head, ContinuousHead) and head.von_mises is None:
+                siblings.setdefault((info.parent, info.size, info.condition), []).append(i)
+        groups = []
+        for (parent, size, condition), members in siblings.items():
+            if len(members) < WIDE:
+                continue
+            infos = [layout.head_nodes[i] for i in members]
+            of_option = torch.full((layout.nodes[parent].size,), -1, dtype=torch.long)
+            of_option[[info.option for info in infos]] = torch.arange(len(infos))
+            groups.append(_Group(
+                parent_column=layout.column[parent], parent_position=position[parent], condition=condition,
+                of_option=of_option, positions=torch.tensor(members),
+                names=[info.name for info in infos],
+                columns=torch.tensor([layout.slices[info.index].start for info in infos]).unsqueeze(-1)
+                + torch.arange(size),
+            ))  # fmt: skip
+        return groups
+
+    def _group_terms(
+        self, group: _Group, features: torch.Tensor, discrete: torch.Tensor, continuous: torch.Tensor,
+        active: torch.Tensor, entropy: bool,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """``(rows, head positions, log_prob, entropy)`` of a group's heads on the rows where one of them is on
+        the path: each row's own head, its weights gathered, in one batched product."""  # fmt: skip
+        member = group.of_option[discrete[:, group.parent_column]]  # (B,) -1: another option was chosen
+        rows = (active[:, group.parent_position] & (member >= 0)).nonzero().squeeze(-1)
+        member = member[rows]
+        x = features[rows]
+        if group.condition is not None:
+            choice = discrete[rows, self.layout.column[group.condition]]
+            x = torch.cat([x, nn.functional.one_hot(choice, self.layout.nodes[group.condition].size).float()], -1)
+        heads = [self.heads[name].gaussian for name in group.names]
+
+        def linear(layers: list[nn.Linear]) -> torch.Tensor:
+            weight = torch.stack([layer.weight for layer in layers])[member]  # (R, m, in)
+            return (weight @ x.unsqueeze(-1)).squeeze(-1) + torch.stack([layer.bias for layer in layers])[member]
+
+        mean = linear([head.mean for head in heads])
+        if heads[0].state_std:
+            log_std = linear([head.log_std for head in heads])
+        else:
+            log_std = torch.stack([head.log_std for head in heads])[member]
+        action = continuous[rows.unsqueeze(-1), group.columns[member]]
+        log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].min_log_std, entropy)
+        return rows, group.positions[member], log_prob, ent
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """V(s), shape (B,)."""
@@ -77,8 +147,15 @@ class HybridActorCritic(nn.Module):
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
+        active = self.active(discrete)
+        idle = (~active.any(0)).tolist()
+        zeros = features.new_zeros(obs.shape[0])
         log_probs, entropies = [], []
-        for info in layout.head_nodes:
+        for column, info in enumerate(layout.head_nodes):
+            if idle[column] or column in self.grouped:  # on no row's path: its terms are weighted 0
+                log_probs.append(zeros)
+                entropies.append(zeros)
+                continue
             x = features
             if info.conditioned:
                 choice = discrete[:, layout.column[info.condition]]
@@ -91,10 +168,19 @@ class HybridActorCritic(nn.Module):
             log_prob, node_entropy = self.heads[info.name](x, mask, action, entropy)
             log_probs.append(log_prob)
             entropies.append(node_entropy)
+        log_prob = torch.stack(log_probs, -1)
+        node_entropy = torch.stack(entropies, -1) if entropy else None
+        for group in self.groups:
+            rows, positions, group_log_prob, group_entropy = self._group_terms(
+                group, features, discrete, continuous, active, entropy
+            )
+            log_prob = log_prob.index_put((rows, positions), group_log_prob)
+            if node_entropy is not None:
+                node_entropy = node_entropy.index_put((rows, positions), group_entropy)
         return PolicyOutput(
-            log_prob=torch.stack(log_probs, -1),
-            entropy=torch.stack(entropies, -1) if entropy else None,
-            active=self.active(discrete),
+            log_prob=log_prob,
+            entropy=node_entropy,
+            active=active,
             value=self.value(obs),
         )
 
@@ -128,6 +214,8 @@ class Actor:
         self.layout = policy.layout
         self.encoder = policy.encoder.numpy_forward()
         self.samplers = [policy.heads[info.name].sampler() for info in self.layout.head_nodes]
+        self.idlers = [policy.heads[info.name].idler() for info in self.layout.head_nodes]
+        self.position = {info.index: i for i, info in enumerate(self.layout.head_nodes)}  # node -> its head
 
     def __call__(
         self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
@@ -135,15 +223,34 @@ class Actor:
         """``(discrete (B, n_discrete) int64, continuous (B, n_continuous) float32)`` for normalised ``obs``:
         a sample of every node (the mode if ``deterministic``), as :class:`hierac.spaces.Layout` orders them.
 
-        Every node is sampled for every state, on the executed path or not (the heads run in parallel); a
-        masked option is never chosen.
+        Every node on some state's executed path is sampled for every state (the heads run in parallel); a
+        node on none is skipped where its head can draw its share of ``rng`` without sampling (its entries
+        are 0), so that a tree of many options costs what its executed paths do. A masked option is never
+        chosen.
         """
         layout = self.layout
         features = self.encoder(obs)
         batch = obs.shape[0]
         discrete = np.zeros((batch, layout.n_discrete), dtype=np.int64)
         continuous = np.zeros((batch, layout.n_continuous), dtype=np.float32)
-        for info, sample in zip(layout.head_nodes, self.samplers):
+        # per node of layout.nodes: may it be on some row's path (its parent may be, and some row chose it)
+        live = np.zeros(len(layout.nodes), dtype=bool)
+        chosen: dict[int, np.ndarray] = {}  # discrete node index -> which of its options some row chose
+        for info in layout.nodes:
+            if info.parent is None:
+                live[info.index] = True
+            elif info.parent in chosen:
+                live[info.index] = live[info.parent] and chosen[info.parent][info.option]
+            else:  # under a product node, or a product node under a discrete one (set when its parent was)
+                live[info.index] = live[info.parent]
+            if not info.has_head:
+                continue
+            position = self.position[info.index]
+            idle = self.idlers[position]
+            if not live[info.index] and idle is not None:
+                idle(batch, deterministic, rng)
+                continue
+            sample = self.samplers[position]
             x = features
             if info.conditioned:
                 one_hot = np.eye(layout.nodes[info.condition].size, dtype=np.float32)[
@@ -153,6 +260,7 @@ class Actor:
             if info.kind == "discrete":
                 mask = None if masks is None else masks[:, layout.mask_slices[info.name]]
                 discrete[:, layout.column[info.index]] = sample(x, mask, deterministic, rng)
+                chosen[info.index] = np.bincount(discrete[:, layout.column[info.index]], minlength=info.size) > 0
             else:
                 continuous[:, layout.slices[info.index]] = sample(x, None, deterministic, rng)
         return discrete, continuous

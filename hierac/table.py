@@ -55,20 +55,20 @@ class Task:
 
 
 # H-PPO settings per task (the rest: HPPOConfig defaults); what was tried, with figures: results/tuning.md
-PARAM_STD = {"state_std": False, "init_log_std": 0.0}  # the Gaussian std these settings were tuned and measured with
+# the Gaussian std and the entropy pull of the defaults these settings were tuned and measured with
+TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None}
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"action": 0.01, "accelerate": 0.02, "turn": 0.02},
                "anneal_ent": True, "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02},
-               "hidden_sizes": (128, 128), **PARAM_STD}  # fmt: skip
-CATCH_CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01, **PARAM_STD}
-CHASE_HPPO = {**CATCH_CHASE_HPPO, "anneal_ent": True}  # annealed, the greedy policy no longer trails the sampled one
-FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001, **PARAM_STD}  # Football3Level, the tree study
+               "hidden_sizes": (128, 128), **TUNED_WITH}  # fmt: skip
+CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01, "anneal_ent": True, **TUNED_WITH}
+FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001, **TUNED_WITH}  # Football3Level, the tree study
 HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # with 0.001 one seed in three never scored
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per vector step, so each
 # transition is replayed about once on average.
 BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
 TASKS: dict[str, Task] = {
-    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000, CATCH_CHASE_HPPO,
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000,  # HPPOConfig()
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
     "moving": Task("hierac_envs/Moving-v0", "moving", 1_500_000, MOVING_HPPO,
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),

@@ -77,8 +77,9 @@ def test_ratio_is_exactly_one_on_the_first_minibatch(ratio):
 
 
 def _updated(progress=0.0, **config):
-    """The policy's parameters and its entropies after one update at ``progress`` of training."""
-    trainer = _trainer(**config)
+    """The policy's parameters and its entropies after one update at ``progress`` of training (no entropy
+    pull unless ``target_entropy`` is given)."""
+    trainer = _trainer(**{"target_entropy": None, **config})
     batch = trainer.collect()
     torch.manual_seed(1)  # the same minibatch shuffles
     hppo.update(trainer.policy, trainer.optimizer, batch, trainer.config, progress)
@@ -101,6 +102,38 @@ def test_entropy_weights_reach_the_update():
     _, plain_entropy = _updated(ent_coef=0.0, max_grad_norm=1e6)
     _, sharpened = _updated(0.5, **late, late_ent_coef=-0.5, max_grad_norm=1e6)
     assert (sharpened < plain_entropy).all(), (sharpened, plain_entropy)
+
+
+def test_entropy_target_goes_linearly_from_start_to_end():
+    config = HPPOConfig(target_entropy=(0.6, 0.1), target_entropy_until=1.0)
+    assert [hppo.entropy_target(config, p) for p in (0.0, 0.5, 1.0)] == pytest.approx([0.6, 0.35, 0.1])
+    held = HPPOConfig(target_entropy=(0.6, 0.1), target_entropy_until=0.5)
+    assert [hppo.entropy_target(held, p) for p in (0.25, 0.5, 0.9)] == pytest.approx([0.35, 0.1, 0.1])
+    assert hppo.entropy_target(HPPOConfig(target_entropy=None), 0.5) is None
+    with pytest.raises(ValueError, match="target_entropy"):
+        HPPOConfig(target_entropy=(0.5, 1.5))
+
+
+def test_the_pull_moves_discrete_entropies_toward_the_target():
+    # the same update pulled toward 1 (uniform) and toward 0 (deterministic), against no pull
+    _, free = _updated(max_grad_norm=1e6)
+    _, opened = _updated(target_entropy=(1.0, 1.0), entropy_pull=50.0, max_grad_norm=1e6)
+    _, sharpened = _updated(target_entropy=(0.0, 0.0), entropy_pull=50.0, max_grad_norm=1e6)
+    discrete = [i for i, info in enumerate(load_tree(contextual.THREE_LEVEL_TREE).head_nodes) if info.kind == "discrete"]
+    assert (opened[discrete] > free[discrete]).all(), (opened, free)
+    assert (sharpened[discrete] < free[discrete]).all(), (sharpened, free)
+
+
+def test_open_log_sizes_count_the_options_a_mask_leaves():
+    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    layout = policy.layout
+    masks = torch.ones(2, layout.n_mask, dtype=torch.bool)
+    masks[1, layout.mask_slices["pick"]] = torch.tensor([False, True, False])  # one option left: no choice
+    sizes = hppo.open_log_sizes(policy, masks)
+    names = [info.name for info in layout.head_nodes]
+    np.testing.assert_allclose(sizes[:, names.index("pick")], [np.log(3), 0.0], atol=1e-6)
+    np.testing.assert_allclose(sizes[:, names.index("left")], [0.0, 0.0])
+    np.testing.assert_allclose(hppo.open_log_sizes(policy, None)[0, names.index("pick")], np.log(3), atol=1e-6)
 
 
 def test_entropy_weights_per_node_and_phase():
@@ -222,8 +255,12 @@ def test_the_numpy_actor_samples_the_distributions_the_torch_policy_evaluates():
             b_probs = torch.softmax(policy.heads["b"].logits(conditioned), -1)[0].numpy()
             np.testing.assert_allclose(np.bincount(discrete[rows, b], minlength=3) / rows.sum(), b_probs, atol=0.02)
     greedy, greedy_continuous = policy.actor()(obs[:1], None, True, np.random.default_rng(2))
-    assert greedy[0, root] == root_probs.argmax()
-    conditioned = torch.cat([features, torch.eye(2)[greedy[0, root] : greedy[0, root] + 1]], -1)
+    assert greedy[0, root] == root_probs.argmax() == 1
+    assert (greedy_continuous == 0).all()  # "a" is on no row's path: not sampled
+    only_a = np.ones((1, layout.n_mask), dtype=bool)
+    only_a[0, layout.mask_slices["action"].start + 1] = False  # the root must choose "a"
+    greedy, greedy_continuous = policy.actor()(obs[:1], only_a, True, np.random.default_rng(2))
+    conditioned = torch.cat([features, torch.eye(2)[0:1]], -1)
     with torch.no_grad():
         np.testing.assert_allclose(greedy_continuous[0], gaussian.mean(conditioned)[0].numpy(), rtol=1e-5)
 
@@ -263,3 +300,42 @@ def test_per_node_ratio_differs_from_joint_when_nodes_move_apart():
     joint, _ = hppo.hppo_loss(policy, batch, HPPOConfig(ratio="joint"), ent)
     assert not torch.isclose(per_node, joint)
     assert diag["approx_kl"][0] == 0.0 and diag["approx_kl"][1] > 0.0  # the root's own ratio is 1
+
+
+@pytest.mark.parametrize("conditioning", ["none", "parent"])
+@pytest.mark.parametrize("state_std", [True, False])
+def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditioning, state_std):
+    """A one-of over many parameterized options evaluates its Gaussian heads as one batched product: every
+    active node's log-probability and entropy equal its own head's, and gradients reach each row's head."""
+    options = {f"o{i}": {"kind": "continuous", "params": {"f": [-1, 1], "g": [0, 4]}} for i in range(10)}
+    tree = load_tree({"name": "wide", "conditioning": conditioning, "root": {"kind": "discrete", "options": {
+        **options, "stop": None, "pick": {"kind": "discrete", "options": {"x": None, "y": None}}}}})  # fmt: skip
+    torch.manual_seed(0)
+    policy = HybridActorCritic(tree, 3, HPPOConfig(state_std=state_std))
+    assert len(policy.groups) == 1 and len(policy.grouped) == 10
+    with torch.no_grad():
+        for p in policy.parameters():
+            p.add_(0.3 * torch.randn_like(p))
+    obs = torch.randn(64, 3)
+    discrete, continuous = policy.actor()(obs.numpy(), None, False, np.random.default_rng(0))
+    discrete, continuous = torch.from_numpy(discrete), torch.from_numpy(continuous)
+    out = policy(obs, None, discrete, continuous)
+    layout = policy.layout
+    features = policy.encoder(obs)
+    for position, info in enumerate(layout.head_nodes):
+        x = features
+        if info.conditioned:
+            x = torch.cat([features, torch.nn.functional.one_hot(discrete[:, 0], 12).float()], -1)
+        if info.kind == "discrete":
+            action = discrete[:, layout.column[info.index]]
+        else:
+            action = continuous[:, layout.slices[info.index]]
+        log_prob, entropy = policy.heads[info.name](x, None, action)
+        rows = out.active[:, position]
+        torch.testing.assert_close(out.log_prob[rows, position], log_prob[rows], rtol=1e-4, atol=1e-4)  # float32 sums
+        torch.testing.assert_close(out.entropy[rows, position], entropy[rows])
+    (out.log_prob * out.active).sum().backward()
+    chosen = {f"o{i}" for i in discrete[:, 0].tolist() if i < 10}
+    for i in range(10):
+        grad = policy.heads[f"o{i}"].gaussian.mean.weight.grad
+        assert (grad is not None and grad.abs().sum() > 0) == (f"o{i}" in chosen)

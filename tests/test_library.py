@@ -63,7 +63,7 @@ def run(tmp_path_factory):
 @pytest.mark.parametrize(
     ("change", "named"),
     [
-        ({"config": {**TINY, "learning_rate": 1e-3}}, r"config learning_rate: 0.0003 in the run, 0.001 given"),
+        ({"config": {**TINY, "learning_rate": 3e-3}}, r"config learning_rate: 0.001 in the run, 0.003 given"),
         ({"env": OtherConcat}, r"env: 'TwoLevelConcat' in the run, 'OtherConcat' given"),
         ({"tree": contextual.TWO_LEVEL_TREE.replace("two_level", "other")}, r"tree name: 'two_level' in the run"),
         (

@@ -25,7 +25,7 @@ def test_tune_writes_the_study_and_best_yaml_and_resumes(tmp_path, capsys):
     best = tune(*MOVING, trials=2, out=tmp_path, space=space, **TINY)
     study = load_study(tmp_path)
     assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE"]
-    assert study.trials[0].params == {"learning_rate": 3e-4}  # the base config comes first
+    assert study.trials[0].params == {"learning_rate": HPPOConfig().learning_rate}  # the base config comes first
     assert load_config(tmp_path / "best.yaml").learning_rate == best["learning_rate"]
     assert best["learning_rate"] == study.best_params["learning_rate"]
     assert (tmp_path / "trials.png").stat().st_size > 0
