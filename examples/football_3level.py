@@ -7,8 +7,9 @@ ball {kick(power, direction), shoot {left, centre, right}}; the env masks the ba
 not kickable (info["action_masks"]), and hierac never samples a masked option. Seven heads, one critic;
 with ``conditioning: parent`` every child head also sees the one-hot of its parent's choice.
 
-It trains as examples/quickstart.py does. Its greedy success over 500 episodes, per seed, and the tree
-study's cells with the same settings are in results/README.md ("Football3Level-v0").
+It trains with the tree study's settings (hierac.table.FOOTBALL_HPPO, conditioned heads); examples/quickstart.py
+trains the same tree with HPPOConfig(). Its greedy success over 500 episodes, per seed, and the tree study's
+cells with the same settings are in results/README.md ("Football3Level-v0").
 """
 
 from _common import train_and_evaluate

@@ -5,14 +5,11 @@
 Football3Level-v0: one player on half a pitch with no goalie must get to the ball and score, by moving
 (dash(power, direction) or turn(direction)) or playing the ball (kick(power, direction) or shoot at the left,
 centre or right of the goal mouth); the env masks the ball branch while the ball is not kickable. The tree is
-action_trees/football_3level.yaml, with every child head conditioned on its parent's choice (``conditioning:
-parent``). Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of
-every Gaussian) then plays 500 episodes.
+action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: nothing here is tuned for the
+task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
+Gaussian) then plays 500 episodes.
 
-Seen from fresh clones with the README's first command (seed 0, a shared 2-core machine): 1M env steps in
-272-568 s, then 92-96% greedy success over 500 episodes (92.4% in several clones, 96.2% in two). With
-``--steps 500000`` seed 0 once ended at 96% training success but 78.4% greedy: the greedy policy needs the
-longer run to sharpen.
+Measured: QUICKSTART_FIGURES
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
@@ -26,9 +23,6 @@ import hierac_envs  # noqa: F401  (registers hierac_envs/Football3Level-v0)
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "hierac_envs/Football3Level-v0"
-# the rest: HPPOConfig defaults (8 envs, 128 steps, ...); the Gaussian std and no entropy pull, as the figures
-# above were measured with
-CONFIG = {"learning_rate": 1e-3, "ent_coef": 0.001, "state_std": False, "init_log_std": 0.0, "target_entropy": None}
 
 
 def main() -> None:
@@ -39,9 +33,8 @@ def main() -> None:
     args = parser.parse_args()
 
     tree = hierac.load_tree(ROOT / "action_trees" / "football_3level.yaml")
-    tree = hierac.load_tree({**tree.to_dict(), "conditioning": "parent"})
     shutil.rmtree(args.out, ignore_errors=True)
-    agent = hierac.train(tree, ENV, total_steps=args.steps, seed=args.seed, config=CONFIG, run_dir=args.out)
+    agent = hierac.train(tree, ENV, total_steps=args.steps, seed=args.seed, run_dir=args.out)
     last = agent.history[-1]
     print(f"trained {last['steps']:,} env steps in {last['time']:.0f} s ({last['sps']:,.0f} steps/s); training "
           f"success over the last 100 episodes {last['success_rate']:.0%}")  # fmt: skip
