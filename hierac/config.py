@@ -61,11 +61,16 @@ class HPPOConfig(BaseModel):
         "greedy policy is the one trained. None: no pull.",
     )
     target_entropy_until: float = Field(
-        0.75, gt=0, le=1, description="Fraction of training at which target_entropy reaches its second value, "
+        0.75,
+        gt=0,
+        le=1,
+        description="Fraction of training at which target_entropy reaches its second value, "
         "held from there on (the learning rate, annealed, is still large enough there to follow it).",
     )
     entropy_pull: float = Field(
-        1.0, ge=0, description="Weight of the pull: entropy_pull / 2 * (normalised entropy - target)^2 per discrete node."
+        1.0,
+        ge=0,
+        description="Weight of the pull: entropy_pull / 2 * (normalised entropy - target)^2 per discrete node.",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

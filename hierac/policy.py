@@ -96,11 +96,16 @@ class HybridActorCritic(nn.Module):
         return groups
 
     def _group_terms(
-        self, group: _Group, features: torch.Tensor, discrete: torch.Tensor, continuous: torch.Tensor,
-        active: torch.Tensor, entropy: bool,
+        self,
+        group: _Group,
+        features: torch.Tensor,
+        discrete: torch.Tensor,
+        continuous: torch.Tensor,
+        active: torch.Tensor,
+        entropy: bool,
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]:
         """``(rows, head positions, log_prob, entropy)`` of a group's heads on the rows where one of them is on
-        the path: each row's own head, its weights gathered, in one batched product."""  # fmt: skip
+        the path: each row's own head, its weights gathered, in one batched product."""
         member = group.of_option[discrete[:, group.parent_column]]  # (B,) -1: another option was chosen
         rows = (active[:, group.parent_position] & (member >= 0)).nonzero().squeeze(-1)
         member = member[rows]

@@ -119,7 +119,9 @@ def test_the_pull_moves_discrete_entropies_toward_the_target():
     _, free = _updated(max_grad_norm=1e6)
     _, opened = _updated(target_entropy=(1.0, 1.0), entropy_pull=50.0, max_grad_norm=1e6)
     _, sharpened = _updated(target_entropy=(0.0, 0.0), entropy_pull=50.0, max_grad_norm=1e6)
-    discrete = [i for i, info in enumerate(load_tree(contextual.THREE_LEVEL_TREE).head_nodes) if info.kind == "discrete"]
+    discrete = [
+        i for i, info in enumerate(load_tree(contextual.THREE_LEVEL_TREE).head_nodes) if info.kind == "discrete"
+    ]
     assert (opened[discrete] > free[discrete]).all(), (opened, free)
     assert (sharpened[discrete] < free[discrete]).all(), (sharpened, free)
 

@@ -17,7 +17,7 @@ FAST = dict(n_envs=8, n_steps=64, learning_rate=2e-3, n_epochs=8)
 
 @pytest.mark.parametrize(
     ("env", "tree", "steps"),
-    [(contextual.TwoLevelConcat, contextual.TWO_LEVEL_TREE, 40_000),
+    [(contextual.TwoLevelConcat, contextual.TWO_LEVEL_TREE, 80_000),  # the entropy pull's floor slows it: 40k won 68.6%
      (contextual.ThreeLevelOneOf, contextual.THREE_LEVEL_TREE, 40_000)],
 )  # fmt: skip
 def test_learns_contextual_tasks_to_90_percent_greedy_success(env, tree, steps):
