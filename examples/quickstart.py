@@ -1,4 +1,4 @@
-"""The main job: train H-PPO on the three-level Football task for about 5 minutes, then report its greedy success.
+"""The main job: train H-PPO on the three-level Football task for about 10 minutes, then report its greedy success.
 
     python examples/quickstart.py [--steps N --seed S --out DIR]
 
@@ -9,7 +9,9 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured: QUICKSTART_FIGURES
+Measured from a fresh clone with the README's first command (seed 0, a shared 2-core machine, at commit
+31444e6): 1M env steps in 592 s with other jobs beside it, then 99.6% greedy success over 500 episodes
+(mean return 16.78).
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
