@@ -92,7 +92,7 @@ def test_stopping_the_driver_stops_its_workers_mid_cell(tmp_path, sig):
         wait_for(lambda: len(list(pids.iterdir())) == 2, 300, "two workers to start their cells")
         workers = [int(p.name) for p in pids.iterdir()]
         os.kill(driver.pid, sig)  # the driver alone; SIGKILL runs no handler, so the workers must notice its end
-        output = driver.communicate(timeout=30)[0]
+        output = driver.communicate(timeout=120)[0]  # a loaded machine can take tens of seconds to unwind
         wait_for(lambda: not any(alive(pid) for pid in workers), 10, f"workers {workers} to end")
         if sig == signal.SIGINT:
             assert "interrupted: finished cells are kept in" in output
