@@ -22,7 +22,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from hierac.masks import METHOD, env_has_mask_method, read_masks
+from hierac.masks import METHOD, call_envs, env_has_mask_method, read_masks
 from hierac.observations import ObsEncoder
 from hierac.spaces import Layout
 from hierac.vector import autoreset_mode, check_finite, episode_success
@@ -122,7 +122,7 @@ class EnvLoop:
 
     def masks(self) -> np.ndarray | None:
         """(N, n_mask) bool action masks in force now, in every convention the envs give; None if they give none."""
-        method = self.envs.call(METHOD) if self.mask_method else None
+        method = call_envs(self.envs, METHOD) if self.mask_method else None
         return read_masks(self.layout, self.info, self.n, self.steps, self.raw_obs, method)
 
     def next_masks(self, step: Step) -> np.ndarray | None:

@@ -40,6 +40,15 @@ def _child_name(key: str, parent: str, used: set[str]) -> str:
     return name
 
 
+def _platform_boxes(space: gym.Space) -> list[gym.Space] | None:
+    """The option boxes of gym-platform's ``Tuple(Discrete(k), Tuple(Box_1..Box_k))``, None for any other space."""
+    if isinstance(space, spaces.Tuple) and TupleCodec.matches(space):
+        choice, params = space.spaces
+        if isinstance(choice, spaces.Discrete) and isinstance(params, spaces.Tuple) and len(params.spaces) == choice.n:
+            return list(params.spaces)
+    return None
+
+
 def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
     if isinstance(space, spaces.Discrete):
         return {"kind": "discrete", "options": {f"o{i}": None for i in range(space.n)}}
@@ -51,15 +60,15 @@ def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
         return {"kind": "continuous", "params": params}
     if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
         sizes = np.full(space.shape, 2) if isinstance(space, spaces.MultiBinary) else space.nvec
-        children = {str(i): spaces.Discrete(int(n)) for i, n in enumerate(np.ravel(sizes))}
+        children: dict[str, gym.Space] = {str(i): spaces.Discrete(int(n)) for i, n in enumerate(np.ravel(sizes))}
         kind = "multi_binary" if isinstance(space, spaces.MultiBinary) else "multi_discrete"
         return _infer_product(children, name, used, kind)
     if isinstance(space, spaces.Dict):
         return _infer_product({str(k): sub for k, sub in space.spaces.items()}, name, used, "dict")
     if isinstance(space, spaces.OneOf):
         subspaces = list(space.spaces)
-    elif TupleCodec.matches(space) and len(space.spaces[1].spaces) == space.spaces[0].n:
-        subspaces = list(space.spaces[1].spaces)
+    elif (boxes := _platform_boxes(space)) is not None:
+        subspaces = boxes
     elif isinstance(space, spaces.Tuple):
         return _infer_product({str(i): sub for i, sub in enumerate(space.spaces)}, name, used, "tuple")
     else:

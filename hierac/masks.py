@@ -20,7 +20,7 @@ False. This module knows nothing of torch.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol, cast
 
 import numpy as np
 from gymnasium.vector import VectorEnv
@@ -33,10 +33,20 @@ METHOD = "action_masks"
 INFO_KEYS = ("action_masks", "_action_masks", "action_mask", "_action_mask")  # what read_masks reads from info
 
 
+class _Calls(Protocol):
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]: ...
+
+
+def call_envs(envs: VectorEnv, name: str, *args: Any) -> tuple[Any, ...]:
+    """``envs.call(name, *args)``: every env's method ``name`` (or attribute), one per env. gymnasium's sync and
+    async vector envs have ``call``, the ``VectorEnv`` base class has not: AttributeError for one without it."""
+    return cast(_Calls, envs).call(name, *args)
+
+
 def env_has_mask_method(envs: VectorEnv) -> bool:
     """Whether the envs of a vector env have an ``action_masks()`` method (through their wrappers)."""
     try:
-        return all(envs.call("has_wrapper_attr", METHOD))
+        return all(call_envs(envs, "has_wrapper_attr", METHOD))
     except AttributeError:  # a vector env without call(): no method convention
         return False
 
@@ -154,7 +164,7 @@ def _check_open(layout: Layout, masks: np.ndarray, sources: str, where: str) -> 
         here = reachable[info.index]
         children = layout.children.get(info.index, [])
         if info.name not in layout.mask_slices:  # a product node: all its children act
-            reachable.update({child: here for child in children})
+            reachable.update({child: here for child in children if child is not None})
             continue
         allowed = masks[:, layout.mask_slices[info.name]]
         closed = here & ~allowed.any(axis=1)

@@ -12,7 +12,7 @@ import re
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import networkx as nx
 import numpy as np
@@ -295,9 +295,9 @@ def _format_children(tree: ActionTree, info: NodeInfo, prefix: str, lines: list[
             if child is None:
                 items.append((f"{key}: no parameters", None))
             else:
-                sub = tree.nodes[tree.node_index[child.name]]
-                name = key if sub.name == key else f"{key} -> {sub.name}"
-                items.append((f"{name}: {_kind(sub)}", sub))
+                child_info = tree.nodes[tree.node_index[cast(str, child.name)]]  # validation names every node
+                name = key if child_info.name == key else f"{key} -> {child_info.name}"
+                items.append((f"{name}: {_kind(child_info)}", child_info))
     for i, (text, sub) in enumerate(items):
         last = i == len(items) - 1
         lines.append(f"{prefix}{'└── ' if last else '├── '}{text}")

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -19,6 +19,7 @@ from hierac.agent import BaseAgent
 from hierac.api import load_agent
 from hierac.errors import MissingDependency
 from hierac.spaces import Layout
+from hierac.tree import ContinuousNode, ProductNode
 
 CAPTION_PAD = 5  # pixels around the caption text
 FONT_SIZE = 13  # pixels, pillow's built-in font
@@ -38,11 +39,11 @@ def describe_action(layout: Layout, discrete: np.ndarray, continuous: np.ndarray
         if index is None:
             return ""
         node = layout.nodes[index].node
-        if index in layout.slices:
+        if isinstance(node, ContinuousNode):
             values = layout.scale(index, continuous[layout.slices[index]])
             params.update({name: float(v) for name, v in zip(node.params, values)})
             return ""
-        if index not in layout.column:  # a product node: every child acts
+        if isinstance(node, ProductNode):  # every child acts
             parts = [(key, walk(child)) for key, child in zip(node.children, layout.children[index])]
             return " + ".join(f"{key}={sub}" if sub else key for key, sub in parts)
         choice = int(discrete[layout.column[index]])
@@ -117,7 +118,7 @@ def render_episode(
     try:
         codec = agent.codec_for(env.action_space)
         obs, info = env.reset(seed=seed)
-        frames = [_with_caption(env.render(), caption(0, "", {}, None, 0.0))]
+        frames = [_with_caption(cast(np.ndarray, env.render()), caption(0, "", {}, None, 0.0))]
         total, step, done, success = 0.0, 0, False, None
         while not done and (max_steps is None or step < max_steps):
             row = agent.codec.decode(agent.act(obs, info))  # the agent's own convention, then the env's
@@ -125,7 +126,9 @@ def render_episode(
             path, params = describe_action(codec.layout, *row)
             obs, reward, terminated, truncated, info = env.step(action)
             step, total, done = step + 1, total + float(reward), terminated or truncated
-            frames.append(_with_caption(env.render(), caption(step, path, params, float(reward), total)))
+            frames.append(
+                _with_caption(cast(np.ndarray, env.render()), caption(step, path, params, float(reward), total))
+            )
             success = bool(info["success"]) if done and "success" in info else None
     finally:
         env.close()

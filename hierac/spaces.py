@@ -24,7 +24,7 @@ canonical space for a tree whose root is a product node.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import gymnasium as gym
 import numpy as np
@@ -63,8 +63,10 @@ class Layout:
             self.slices[n.index] = slice(start, start + n.size)
             start += n.size
         self.n_continuous = start
-        self.bounds = {n.index: (n.node.low, n.node.high) for n in self.continuous_nodes}  # hot path: cached
-        self.leaves = {n.index for n in self.discrete_nodes if n.node.is_leaf}
+        self.bounds = {  # hot path: cached
+            n.index: (n.node.low, n.node.high) for n in self.nodes if isinstance(n.node, ContinuousNode)
+        }
+        self.leaves = {n.index for n in self.nodes if isinstance(n.node, DiscreteNode) and n.node.is_leaf}
         self.mask_slices: dict[str, slice] = {}  # discrete node name -> slice of the mask row
         start = 0
         for n in self.discrete_nodes:
@@ -76,7 +78,7 @@ class Layout:
             n.index: [None] * n.size for n in self.nodes if n.kind != "continuous"
         }
         for n in self.nodes:
-            if n.parent is not None:
+            if n.parent is not None and n.option is not None:  # both or neither: None only at the root
                 self.children[n.parent][n.option] = n.index
 
     @property
@@ -188,30 +190,27 @@ class OneOfCodec(Codec):
         node = info.node
         self._spaces[info.index] = space
         if isinstance(node, ContinuousNode):
-            fits = isinstance(space, spaces.Box) and space.shape is not None and int(np.prod(space.shape)) == info.size
-            if not fits or not (
-                np.allclose(space.low.ravel(), node.low) and np.allclose(space.high.ravel(), node.high)
-            ):
+            if not _box_fits(node, space):
                 raise _mismatch(self.tree, info, node_space(node), space)
         elif isinstance(node, ProductNode):
-            self._check_product(info, space)
+            self._check_product(info, node, space)
         elif node.is_leaf:
             if not (isinstance(space, spaces.Discrete) and space.n == info.size):
                 raise _mismatch(self.tree, info, node_space(node), space)
         elif not (isinstance(space, spaces.OneOf) and len(space.spaces) == info.size):
             raise _mismatch(self.tree, info, node_space(node), space)
         else:
-            for i, (key, child) in enumerate(node.options.items()):
+            for i, (key, child) in enumerate(zip(node.options, self.layout.children[info.index])):
                 if child is not None:
-                    self._check(self.tree.nodes[self.layout.children[info.index][i]], space.spaces[i])
+                    self._check(self.tree.nodes[child], space.spaces[i])
                 elif not is_empty_box(space.spaces[i]):
                     raise TreeSpaceMismatch(
                         f"option {key!r} of node {info.name!r} ({info.path}) of tree {self.tree.name!r} is "
                         f"parameterless, but the env's subspace {i} is {space.spaces[i]!r}; expected Box(shape=(0,))"
                     )
 
-    def _check_product(self, info: NodeInfo, space: gym.Space) -> None:
-        node, children = info.node, [self.tree.nodes[i] for i in self.layout.children[info.index]]
+    def _check_product(self, info: NodeInfo, node: ProductNode, space: gym.Space) -> None:
+        children = [self.tree.nodes[i] for i in self.layout.children[info.index] if i is not None]  # every one is
         if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
             sizes = np.full(space.shape, 2) if isinstance(space, spaces.MultiBinary) else space.nvec
             leaves = [c.size if isinstance(c.node, DiscreteNode) and c.node.is_leaf else -1 for c in children]
@@ -241,16 +240,16 @@ class OneOfCodec(Codec):
             return value.reshape(space.shape).astype(space.dtype, copy=False)
         if index in layout.column:
             choice = discrete[layout.column[index]]
-            if index in layout.leaves:
-                return np.int64(choice + space.start)
+            if index in layout.leaves:  # _check saw a Discrete here
+                return np.int64(choice + cast(spaces.Discrete, space).start)
             child = layout.children[index][choice]
             return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
-        children = layout.children[index]
+        children = [c for c in layout.children[index] if c is not None]  # a product node: every child is a node
         if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
             row = discrete[[layout.column[c] for c in children]]
             return (row + np.ravel(getattr(space, "start", 0))).reshape(space.shape).astype(space.dtype)
         if isinstance(space, spaces.Dict):
-            keys = list(self.tree.nodes[index].node.children)
+            keys = list(cast(ProductNode, self.tree.nodes[index].node).children)
             return {key: self._encode(c, discrete, continuous) for key, c in zip(keys, children)}
         return tuple(self._encode(c, discrete, continuous) for c in children)
 
@@ -265,28 +264,35 @@ class OneOfCodec(Codec):
         if index in layout.slices:
             continuous[layout.slices[index]] = layout.unscale(index, np.ravel(action))
         elif index in layout.leaves:
-            discrete[layout.column[index]] = int(action) - int(space.start)
+            discrete[layout.column[index]] = int(action) - int(cast(spaces.Discrete, space).start)
         elif index in layout.column:
             choice, sub = action
             discrete[layout.column[index]] = int(choice)
             child = layout.children[index][int(choice)]
             if child is not None:
                 self._decode(child, sub, discrete, continuous)
-        elif isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
-            row = np.ravel(action) - np.ravel(getattr(space, "start", 0))
-            discrete[[layout.column[c] for c in layout.children[index]]] = row
-        else:
-            node = self.tree.nodes[index].node
+        else:  # a product node: every child is a node
+            children = [c for c in layout.children[index] if c is not None]
+            if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+                row = np.ravel(action) - np.ravel(getattr(space, "start", 0))
+                discrete[[layout.column[c] for c in children]] = row
+                return
+            node = cast(ProductNode, self.tree.nodes[index].node)
             parts = [action[key] for key in node.children] if isinstance(space, spaces.Dict) else list(action)
-            for child, part in zip(layout.children[index], parts):
+            for child, part in zip(children, parts):
                 self._decode(child, part, discrete, continuous)
+
+
+def _two_level_root(tree: ActionTree) -> DiscreteNode:
+    """The root of a two-level tree: a discrete node whose options are continuous nodes or None."""
+    return cast(DiscreteNode, tree.root)
 
 
 def _option_boxes(tree: ActionTree) -> list[spaces.Box]:
     """One box per option of a two-level tree's root (shape (0,) for a parameterless option)."""
     return [
-        spaces.Box(0.0, 0.0, (0,), np.float32) if child is None else node_space(child)
-        for child in tree.root.options.values()
+        spaces.Box(0.0, 0.0, (0,), np.float32) if child is None else cast(spaces.Box, node_space(child))
+        for child in _two_level_root(tree).options.values()
     ]
 
 
@@ -300,6 +306,8 @@ def _two_level_params(space: gym.Space) -> gym.Space | None:
 class _TwoLevelCodec(Codec):
     """Shared part of the ``Tuple(Discrete(k), ...)`` conventions: every option's parameters are sent."""
 
+    space: spaces.Tuple  # Tuple(Discrete(k), params): what matches() accepts
+
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
         root = tree.nodes[0]
@@ -310,8 +318,8 @@ class _TwoLevelCodec(Codec):
                 f"the env's action space {space!r} is a two-level parameterized space, but tree {tree.name!r} "
                 f"is not two-level (a discrete root whose options are continuous nodes or null)"
             )
-        if space.spaces[0] != spaces.Discrete(root.size):
-            raise _mismatch(tree, root, spaces.Discrete(root.size), space.spaces[0])
+        if self.space.spaces[0] != spaces.Discrete(root.size):
+            raise _mismatch(tree, root, spaces.Discrete(root.size), self.space.spaces[0])
         # the continuous node index of each option (None for a parameterless option)
         self.option_nodes = self.layout.children[0]
 
@@ -341,10 +349,10 @@ class TupleCodec(_TwoLevelCodec):
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
-        boxes = space.spaces[1].spaces
+        boxes = cast(spaces.Tuple, self.space.spaces[1]).spaces  # matches() saw a Tuple of boxes
         if len(boxes) != len(self.option_nodes):
             raise _mismatch(tree, tree.nodes[0], tree.to_space(), space)
-        for key, i, box, expected in zip(tree.root.options, self.option_nodes, boxes, _option_boxes(tree)):
+        for key, i, box, expected in zip(_two_level_root(tree).options, self.option_nodes, boxes, _option_boxes(tree)):
             if expected != box and not (i is None and is_empty_box(box)):
                 info = tree.nodes[0] if i is None else tree.nodes[i]
                 raise TreeSpaceMismatch(
@@ -354,7 +362,7 @@ class TupleCodec(_TwoLevelCodec):
 
     @classmethod
     def space_for(cls, tree: ActionTree) -> gym.Space:
-        return spaces.Tuple((spaces.Discrete(len(tree.root.options)), spaces.Tuple(_option_boxes(tree))))
+        return spaces.Tuple((spaces.Discrete(len(_two_level_root(tree).options)), spaces.Tuple(_option_boxes(tree))))
 
     def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
         return (np.int64(discrete[0]), tuple(self._params(continuous)))
@@ -376,11 +384,11 @@ class ConcatCodec(_TwoLevelCodec):
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
         nodes = [tree.nodes[i].node for i in self.option_nodes if i is not None]
-        expected = self.space_for(tree).spaces[1]
-        if expected != space.spaces[1]:
+        expected = cast(spaces.Tuple, self.space_for(tree)).spaces[1]
+        if expected != self.space.spaces[1]:
             raise TreeSpaceMismatch(
                 f"the parameters of tree {tree.name!r} (nodes {[n.name for n in nodes]}, concatenated in option "
-                f"order) give {expected!r}, the env's parameter box is {space.spaces[1]!r}"
+                f"order) give {expected!r}, the env's parameter box is {self.space.spaces[1]!r}"
             )
         sizes = [0 if i is None else tree.nodes[i].size for i in self.option_nodes]
         self._splits = np.cumsum(sizes)[:-1]
@@ -389,7 +397,9 @@ class ConcatCodec(_TwoLevelCodec):
     def space_for(cls, tree: ActionTree) -> gym.Space:
         boxes = _option_boxes(tree)
         low, high = np.concatenate([b.low for b in boxes]), np.concatenate([b.high for b in boxes])
-        return spaces.Tuple((spaces.Discrete(len(tree.root.options)), spaces.Box(low, high, dtype=np.float32)))
+        return spaces.Tuple(
+            (spaces.Discrete(len(_two_level_root(tree).options)), spaces.Box(low, high, dtype=np.float32))
+        )
 
     def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
         return (np.int64(discrete[0]), np.concatenate(self._params(continuous)))

@@ -171,8 +171,7 @@ class ProductNode(_NodeBase):
             raise ValueError("a product node has no head to condition; set `conditioning` on its children")
         binary = self.space == "multi_binary"
         for key, child in self.children.items() if self.space.startswith("multi_") else ():
-            leaf = isinstance(child, DiscreteNode) and child.is_leaf
-            if not leaf or (binary and len(child.options) != 2):
+            if not (isinstance(child, DiscreteNode) and child.is_leaf) or (binary and len(child.options) != 2):
                 raise ValueError(
                     f"space {self.space!r} needs every child to be a discrete leaf{' of two options' if binary else ''}"
                     f"; child {key!r} is not"
@@ -327,7 +326,7 @@ class ActionTree(BaseModel):
                 graph.nodes[info.name]["params"] = dict(node.params)
                 continue
             for key, child in child_nodes(node):
-                if child is None and not node.is_leaf:
+                if child is None and isinstance(node, DiscreteNode) and not node.is_leaf:
                     leaf_id = f"{info.name}.{key}"
                     graph.add_node(
                         leaf_id, kind="none", depth=info.depth + 1, size=0, path=f"{info.path}.options.{key}"
@@ -369,7 +368,8 @@ def node_space(node: AnyNode) -> gym.Space:
     if isinstance(node, ProductNode):
         parts = {key: node_space(child) for key, child in node.children.items()}
         if node.space == "multi_discrete":
-            return gym.spaces.MultiDiscrete([part.n for part in parts.values()])
+            # every child is a discrete leaf (the validator saw to it): its size is its number of options
+            return gym.spaces.MultiDiscrete([len(child_nodes(child)) for child in node.children.values()])
         if node.space == "multi_binary":
             return gym.spaces.MultiBinary(len(parts))
         return gym.spaces.Dict(parts) if node.space == "dict" else gym.spaces.Tuple(list(parts.values()))

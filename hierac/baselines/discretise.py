@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 
@@ -113,16 +113,18 @@ def discretise(
     option_nodes = two_level_options(tree, "discretise")
     layout = Layout(tree)
     options, rows, names = [], [], []
-    for option, (key, index) in enumerate(zip(tree.root.options, option_nodes)):
+    root = cast(DiscreteNode, tree.root)  # two_level_options checked it
+    for option, (key, index) in enumerate(zip(root.options, option_nodes)):
         row = np.zeros(layout.n_continuous, dtype=np.float32)
         if index is None:
             options.append(option)
             rows.append(row)
             names.append(key)
             continue
-        node = tree.nodes[index].node
+        info = tree.nodes[index]
+        node = info.node
         assert isinstance(node, ContinuousNode)
-        axes = [grid_values(grid_size(tree, node.name, p, sizes or {}, default), spacing) for p in node.params]
+        axes = [grid_values(grid_size(tree, info.name, p, sizes or {}, default), spacing) for p in node.params]
         for point in itertools.product(*axes):
             row = row.copy()
             row[layout.slices[index]] = point
