@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import cast
 
 import numpy as np
 import torch
@@ -21,7 +22,7 @@ from torch import nn
 
 from hierac.config import HPPOConfig
 from hierac.nn import init_layer, numpy_view
-from hierac.tree import NodeInfo
+from hierac.tree import ContinuousNode, NodeInfo
 
 MASKED_LOGIT = -1e8  # logit of a masked option: probability exactly 0 in float32, so no entropy either
 _LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
@@ -114,6 +115,7 @@ class GaussianHead(Head):
         super().__init__()
         self.min_log_std, self.state_std = math.log(config.min_std), config.state_std
         self.mean = init_layer(nn.Linear(in_dim, size), 0.01)
+        self.log_std: nn.Linear | nn.Parameter  # a Linear if state_std, else a Parameter
         if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
             self.log_std = init_layer(nn.Linear(in_dim, size), 0.01)
             nn.init.constant_(self.log_std.bias, config.init_log_std)
@@ -121,15 +123,16 @@ class GaussianHead(Head):
             self.log_std = nn.Parameter(torch.full((size,), float(config.init_log_std)))
 
     def forward(self, x, mask, action, entropy=True):
-        log_std = self.log_std(x) if self.state_std else self.log_std  # (B, m) or (m,)
+        # (B, m) from the state's Linear, or the (m,) Parameter
+        log_std = cast(nn.Linear, self.log_std)(x) if self.state_std else cast(torch.Tensor, self.log_std)
         return gaussian_terms(self.mean(x), log_std, action, self.min_log_std, entropy)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)
         if self.state_std:
-            s_weight, s_bias = numpy_view(self.log_std)
+            s_weight, s_bias = numpy_view(cast(nn.Linear, self.log_std))
         else:
-            log_std = self.log_std.detach().numpy()  # a view: it follows the optimiser's steps
+            log_std = cast(torch.Tensor, self.log_std).detach().numpy()  # a view: it follows the optimiser's steps
 
         def sample(x, mask, deterministic, rng):
             mean = x @ weight + bias
@@ -193,10 +196,11 @@ class ContinuousHead(Head):
 
     def __init__(self, info: NodeInfo, in_dim: int, config: HPPOConfig):
         super().__init__()
-        names = list(info.node.params)
+        node = cast(ContinuousNode, info.node)  # HEADS gives this head to continuous nodes only
+        names = list(node.params)
         self.size = info.size
-        self.linear = [i for i, name in enumerate(names) if name not in info.node.periodic]
-        self.periodic = [i for i, name in enumerate(names) if name in info.node.periodic]
+        self.linear = [i for i, name in enumerate(names) if name not in node.periodic]
+        self.periodic = [i for i, name in enumerate(names) if name in node.periodic]
         self.gaussian = GaussianHead(in_dim, len(self.linear), config) if self.linear else None
         self.von_mises = VonMisesHead(in_dim, len(self.periodic)) if self.periodic else None
 

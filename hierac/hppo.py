@@ -14,7 +14,7 @@ is judged by is the policy it trained as.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 import torch
@@ -39,7 +39,7 @@ class Batch(NamedTuple):
     valid: torch.Tensor  # (B,) bool: False for the reset step a NEXT_STEP vector env inserts
 
     def select(self, index: torch.Tensor | slice) -> Batch:
-        return Batch(*(None if t is None else t[index] for t in self))
+        return Batch._make(None if t is None else t[index] for t in self)
 
 
 def compute_gae(
@@ -223,7 +223,7 @@ def update(
     means = {key: value / n_updates for key, value in sums.items()}
     means["ent_coef"] = ent_coefs
     out: dict[str, float] = {
-        "first_ratio_max_dev": first_dev,
+        "first_ratio_max_dev": cast(float, first_dev),  # set by the first minibatch
         "updates": float(n_updates),
         "entropy_target": float("nan") if target is None else target,
     }

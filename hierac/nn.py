@@ -3,15 +3,19 @@ weights for fast acting, gradient-norm clipping, and torch's thread count."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from typing import cast
 
 import numpy as np
 import torch
 from torch import nn
 
 ACTIVATIONS = {"tanh": torch.tanh, "relu": torch.relu}
-_NUMPY_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
+_NUMPY_ACTIVATIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "tanh": np.tanh,
+    "relu": lambda x: np.maximum(x, 0.0),
+}
 
 
 def init_layer(layer: nn.Linear, gain: float) -> nn.Linear:
@@ -45,13 +49,13 @@ class MLP(nn.Module):
         self.out_dim = in_dim
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        for layer in self.layers:
+        for layer in cast("Sequence[nn.Linear]", self.layers):  # a ModuleList of Linear layers only
             x = self.activation(nn.functional.linear(x, layer.weight, layer.bias))
         return x
 
     def numpy_forward(self) -> Callable[[np.ndarray], np.ndarray]:
         """The same MLP as a numpy function, on views of the weights."""
-        layers = [numpy_view(layer) for layer in self.layers]
+        layers = [numpy_view(layer) for layer in cast("Sequence[nn.Linear]", self.layers)]
         activation = _NUMPY_ACTIVATIONS[self.activation_name]
 
         def forward(x: np.ndarray) -> np.ndarray:
@@ -62,7 +66,7 @@ class MLP(nn.Module):
         return forward
 
 
-def clip_grad_norm(params: list[torch.Tensor], max_norm: float) -> torch.Tensor:
+def clip_grad_norm(params: Sequence[torch.Tensor], max_norm: float) -> torch.Tensor:
     """Scale the gradients so that their global L2 norm is at most ``max_norm``; returns the norm before.
     ``torch.nn.utils.clip_grad_norm_`` computes the same; this one-norm-over-a-concatenation version takes
     half its time on these small networks (``python benchmarks/micro.py`` compares the two)."""

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Mapping
+from typing import NamedTuple, cast
 
 import numpy as np
 import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS, ContinuousHead, gaussian_terms
+from hierac.heads import HEADS, ContinuousHead, GaussianHead, Head, gaussian_terms
 from hierac.nn import MLP, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
@@ -56,7 +57,7 @@ class HybridActorCritic(nn.Module):
         enc_dim = self.encoder.out_dim
         self.heads = nn.ModuleDict()
         for info in tree.head_nodes:
-            in_dim = enc_dim + (tree.nodes[info.condition].size if info.conditioned else 0)
+            in_dim = enc_dim + (tree.nodes[info.condition].size if info.condition is not None else 0)
             self.heads[info.name] = HEADS[info.kind](info, in_dim, config)
         if config.share_encoder:
             self.critic_trunk = None
@@ -113,7 +114,8 @@ class HybridActorCritic(nn.Module):
         if group.condition is not None:
             choice = discrete[rows, self.layout.column[group.condition]]
             x = torch.cat([x, nn.functional.one_hot(choice, self.layout.nodes[group.condition].size).float()], -1)
-        heads = [self.heads[name].gaussian for name in group.names]
+        # _wide_groups took ContinuousHeads with no von Mises part: each is one GaussianHead
+        heads = cast("list[GaussianHead]", [self.heads[name].gaussian for name in group.names])
 
         def linear(layers: list[nn.Linear]) -> torch.Tensor:
             weight = torch.stack([layer.weight for layer in layers])[member]  # (R, m, in)
@@ -121,9 +123,9 @@ class HybridActorCritic(nn.Module):
 
         mean = linear([head.mean for head in heads])
         if heads[0].state_std:
-            log_std = linear([head.log_std for head in heads])
+            log_std = linear(cast("list[nn.Linear]", [head.log_std for head in heads]))
         else:
-            log_std = torch.stack([head.log_std for head in heads])[member]
+            log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]
         log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].min_log_std, entropy)
         return rows, group.positions[member], log_prob, ent
@@ -162,7 +164,7 @@ class HybridActorCritic(nn.Module):
                 entropies.append(zeros)
                 continue
             x = features
-            if info.conditioned:
+            if info.condition is not None:  # info.conditioned
                 choice = discrete[:, layout.column[info.condition]]
                 x = torch.cat([features, nn.functional.one_hot(choice, layout.nodes[info.condition].size).float()], -1)
             if info.kind == "discrete":
@@ -180,7 +182,7 @@ class HybridActorCritic(nn.Module):
                 group, features, discrete, continuous, active, entropy
             )
             log_prob = log_prob.index_put((rows, positions), group_log_prob)
-            if node_entropy is not None:
+            if node_entropy is not None and group_entropy is not None:  # both or neither: entropy asked for
                 node_entropy = node_entropy.index_put((rows, positions), group_entropy)
         return PolicyOutput(
             log_prob=log_prob,
@@ -218,8 +220,9 @@ class Actor:
     def __init__(self, policy: HybridActorCritic):
         self.layout = policy.layout
         self.encoder = policy.encoder.numpy_forward()
-        self.samplers = [policy.heads[info.name].sampler() for info in self.layout.head_nodes]
-        self.idlers = [policy.heads[info.name].idler() for info in self.layout.head_nodes]
+        heads = cast("Mapping[str, Head]", policy.heads)  # a ModuleDict of heads
+        self.samplers = [heads[info.name].sampler() for info in self.layout.head_nodes]
+        self.idlers = [heads[info.name].idler() for info in self.layout.head_nodes]
         self.position = {info.index: i for i, info in enumerate(self.layout.head_nodes)}  # node -> its head
 
     def __call__(
@@ -257,7 +260,7 @@ class Actor:
                 continue
             sample = self.samplers[position]
             x = features
-            if info.conditioned:
+            if info.condition is not None:  # info.conditioned
                 one_hot = np.eye(layout.nodes[info.condition].size, dtype=np.float32)[
                     discrete[:, layout.column[info.condition]]
                 ]

@@ -57,6 +57,7 @@ class QNetwork(nn.Module):
     def __init__(self, obs_size: int, x_size: int, n_out: int, selector: torch.Tensor, config: BaselineConfig):
         super().__init__()
         self.net = Network(obs_size + x_size, n_out, config)
+        self.selector: torch.Tensor  # a buffer
         self.register_buffer("selector", selector)
 
     def forward(self, obs: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
@@ -129,8 +130,8 @@ class BaselineAgent(BaseAgent):
         self, obs: np.ndarray, masks: np.ndarray | None, epsilon: float, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray]:
         """Epsilon-greedy stored actions for normalised ``obs``: each row is random with probability epsilon."""
-        discrete, continuous = self.greedy(torch.from_numpy(obs), None if masks is None else torch.from_numpy(masks))
-        discrete, continuous = discrete.numpy(), continuous.numpy()
+        greedy = self.greedy(torch.from_numpy(obs), None if masks is None else torch.from_numpy(masks))
+        discrete, continuous = greedy[0].numpy(), greedy[1].numpy()
         random = rng.random(len(obs)) < epsilon
         if random.any():
             rand_discrete, rand_continuous = self.random_actions(masks, len(obs), rng)
@@ -168,8 +169,12 @@ class Learner:
         self.target = copy.deepcopy(agent.networks).requires_grad_(False)
         self.n_updates = 0
         # parameter lists by network name, made once (module.parameters() walks the module tree every call)
-        self._params = {name: list(net.parameters()) for name, net in agent.networks.items()}
-        self._target_params = {name: list(net.parameters()) for name, net in self.target.items()}
+        self._params: dict[str, list[torch.Tensor]] = {
+            name: list(net.parameters()) for name, net in agent.networks.items()
+        }
+        self._target_params: dict[str, list[torch.Tensor]] = {
+            name: list(net.parameters()) for name, net in self.target.items()
+        }
         self.optimizers = {
             name: torch.optim.Adam(self._params[name], lr=lr, fused=True)  # fused: one kernel for all parameters
             for name, lr in self.learning_rates().items()
