@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -313,6 +313,6 @@ def heuristic(env: gym.Env, obs: np.ndarray) -> tuple[int, np.ndarray]:
     Returns:
         An action in the env's format, with full force.
     """
-    table = np.asarray(env.unwrapped._motions)
+    table = np.asarray(cast(HardMoveEnv, env.unwrapped)._motions)
     to_target = obs[2:4].astype(np.float64)
     return int(np.argmax(table @ to_target)), np.ones(1, np.float32)

@@ -7,7 +7,7 @@ import pickle
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
 import numpy as np
@@ -44,6 +44,9 @@ def atomic_save(obj: Any, path: str | Path) -> Path:
         os.unlink(tmp)
         raise
     return path
+
+
+AgentT = TypeVar("AgentT", bound="BaseAgent")
 
 
 class BaseAgent:
@@ -191,7 +194,7 @@ class BaseAgent:
         raise NotImplementedError
 
     @classmethod
-    def from_state_dict(cls, state: dict[str, Any]) -> BaseAgent:
+    def from_state_dict(cls: type[AgentT], state: dict[str, Any]) -> AgentT:
         """The agent a :meth:`state_dict` describes."""
         fields = saved_config(state["config"]) if cls.config_cls is HPPOConfig else state["config"]
         config = cls.config_cls(**fields)

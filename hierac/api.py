@@ -5,6 +5,7 @@ baselines. The trainers themselves know nothing of each other."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from hierac import arguments
 from hierac.agent import AGENTS, BaseAgent, load_agent
@@ -70,8 +71,12 @@ def train(
     seed = arguments.seed("seed", seed)
     checkpoint_every = arguments.count("checkpoint_every", checkpoint_every)
     stop_at_success = arguments.fraction("stop_at_success", stop_at_success)
-    common = dict(total_steps=total_steps, seed=seed, config=config, codec=codec, verbose=verbose, on_update=on_update)
-    hppo_only = dict(run_dir=run_dir, resume=resume, on_episode=on_episode, stop_at_success=stop_at_success)
+    common: dict[str, Any] = dict(
+        total_steps=total_steps, seed=seed, config=config, codec=codec, verbose=verbose, on_update=on_update
+    )
+    hppo_only: dict[str, Any] = dict(
+        run_dir=run_dir, resume=resume, on_episode=on_episode, stop_at_success=stop_at_success
+    )
     if algo == "hppo":
         return train_hppo(tree, env, **common, **hppo_only, checkpoint_every=checkpoint_every)
     if algo not in BASELINES:

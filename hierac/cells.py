@@ -37,7 +37,7 @@ from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from hierac.errors import CellsFailed
 
@@ -146,7 +146,8 @@ def open_backend(jobs: int = 1, ray: bool | str = False) -> Iterator[_PoolBacken
 def _drive(backend: _PoolBackend | _RayBackend, pending: list[Cell], out: Path, retries: int,
            describe: Callable[[dict[str, Any]], str] | None) -> dict[str, list[str]]:  # fmt: skip
     """Feed the backend, store each result as it comes, retry failures; return the cells that failed for good."""
-    queue, running = deque(pending), {}
+    queue = deque(pending)
+    running: dict[Any, Cell] = {}  # backend handle -> its cell
     errors: dict[str, list[str]] = {}
     failures: dict[str, list[str]] = {}
     start, done = time.perf_counter(), 0
@@ -322,7 +323,7 @@ class _RayBackend:
 
     slots = float("inf")
 
-    def __init__(self, address: bool | str):
+    def __init__(self, address: Literal[True] | str):
         try:
             import ray
         except ImportError as exc:

@@ -382,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
                      epilog="Run `hierac COMMAND --help` for each command's options and examples.")  # fmt: skip
     parser.add_argument("--version", action="version", version=f"hierac {hierac.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
-    fmt = {"formatter_class": argparse.RawDescriptionHelpFormatter}
+    fmt: dict[str, Any] = {"formatter_class": argparse.RawDescriptionHelpFormatter}
     bundled = ", ".join(bundled_trees())
 
     p = sub.add_parser("train", help="train an agent into a run folder", epilog=TRAIN_EPILOG, **fmt,

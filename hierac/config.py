@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal, TypeVar
+from typing import Any, Literal, TypeVar, overload
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic.json_schema import JsonDict
 
 PAPER_HIDDEN_SIZES = (256, 256, 128, 64)
-PER_NODE = {"per_node": True}  # json_schema_extra of fields that may be a {node_name: value} dict
+PER_NODE: JsonDict = {"per_node": True}  # json_schema_extra of fields that may be a {node_name: value} dict
 
 
 class HPPOConfig(BaseModel):
@@ -151,7 +152,11 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
 ConfigT = TypeVar("ConfigT", bound=BaseModel)
 
 
-def load_config(config: BaseModel | dict[str, Any] | str | Path | None, cls: type[ConfigT] = HPPOConfig) -> ConfigT:
+@overload
+def load_config(config: BaseModel | dict[str, Any] | str | Path | None) -> HPPOConfig: ...
+@overload
+def load_config(config: BaseModel | dict[str, Any] | str | Path | None, cls: type[ConfigT]) -> ConfigT: ...
+def load_config(config: BaseModel | dict[str, Any] | str | Path | None, cls: type[BaseModel] = HPPOConfig) -> BaseModel:
     """A ``cls`` (default :class:`HPPOConfig`) from a config of that class, a dict, a YAML path, or None
     (the defaults).
 

@@ -40,7 +40,7 @@ class Task:
     """One task of the table: env, tree, budget, H-PPO settings and the paper's success rates (%)."""
 
     env: str
-    tree: str  # a bundled tree (hierac.bundled_trees())
+    tree: str | dict[str, Any]  # a bundled tree (hierac.bundled_trees()), or a tree as a dict
     steps: int  # env steps per cell in the full table
     hppo: dict[str, Any] = field(default_factory=dict)  # HPPOConfig fields
     paper: dict[str, float] = field(default_factory=dict)
@@ -121,7 +121,7 @@ def first_reach(curve: list[dict[str, float]], rate: float) -> tuple[float, floa
     return None
 
 
-def _fmt(value: float, spec: str = ".2f") -> str:
+def _fmt(value: float | None, spec: str = ".2f") -> str:
     return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else format(value, spec)
 
 

@@ -184,9 +184,9 @@ class Trainer:
                 bootstrap_at.append((t, np.flatnonzero(step.bootstrap)))
 
         flat = lambda a: torch.from_numpy(a.reshape(cfg.batch_size, *a.shape[2:]))  # noqa: E731
-        masks = None if buf.masks.all() else flat(buf.masks)
+        flat_masks = None if buf.masks.all() else flat(buf.masks)
         with torch.no_grad():
-            out = self.policy(flat(buf.obs), masks, flat(buf.discrete), flat(buf.continuous), entropy=False)
+            out = self.policy(flat(buf.obs), flat_masks, flat(buf.discrete), flat(buf.continuous), entropy=False)
             extra = np.concatenate([self.agent.normalize(loop.obs), *bootstrap_obs])
             extra_values = self.policy.value(torch.from_numpy(extra)).numpy()
         buf.log_prob[:] = out.log_prob.numpy().reshape(buf.log_prob.shape)
@@ -203,7 +203,7 @@ class Trainer:
         )
         return hppo.Batch(
             obs=flat(buf.obs),
-            masks=masks,
+            masks=flat_masks,
             discrete=flat(buf.discrete),
             continuous=flat(buf.continuous),
             log_prob=flat(buf.log_prob),
@@ -317,13 +317,14 @@ def train_hppo(
         stop_at_success=stop_at_success,
     )
     try:
-        if state is not None:
-            trainer.folder.check_resumable(trainer.tree, trainer.config, trainer.env_name)
+        folder = trainer.folder
+        if folder is not None and state is not None:  # a resumed run has one: run_dir is resume
+            folder.check_resumable(trainer.tree, trainer.config, trainer.env_name)
             trainer.load_state_dict(state)
-            trainer.folder.truncate_metrics(trainer.update_index)
-        elif trainer.folder is not None:
+            folder.truncate_metrics(trainer.update_index)
+        elif folder is not None:
             meta = {"env": trainer.env_name, "algo": "hppo", "seed": seed, "total_steps": total_steps}
-            trainer.folder.create(trainer.tree, trainer.config, meta)
+            folder.create(trainer.tree, trainer.config, meta)
         return trainer.run(total_steps, verbose, on_update, stop_at_success, checkpoint_every)
     finally:
         trainer.close()

@@ -74,7 +74,8 @@ def run_trial(tree: ActionTree, env: str, config: dict[str, Any], steps: int, se
     import hierac_envs  # noqa: F401  (registers the bundled tasks in this worker)
     from hierac.api import train
 
-    judge, curve, pruned = _judge(reference), {}, False
+    judge, pruned = _judge(reference), False
+    curve: dict[int, float] = {}  # checkpoint -> the metric there
     key, eval_key = METRICS[metric]
 
     def on_update(metrics: dict[str, float]) -> bool:
@@ -93,9 +94,10 @@ def run_trial(tree: ActionTree, env: str, config: dict[str, Any], steps: int, se
               "steps": agent.history[-1]["steps"]}  # fmt: skip
     if not pruned:
         stats = agent.evaluate(env, episodes=episodes, seed=EVAL_SEED)
-        if stats[eval_key] is None:
+        value = stats[eval_key]
+        if value is None:
             raise ValueError(f"metric {metric!r}: env {env!r} reports no success (info['is_success']); use 'return'")
-        result |= {"value": float(stats[eval_key]), "eval": stats}
+        result |= {"value": float(value), "eval": stats}
     return result
 
 
@@ -257,7 +259,8 @@ def tune(
     if not study.trials:
         study.enqueue_trial(base_point(params, base))  # the base config is trial 0
     task = {"tree": tree, "env": env, "steps": steps, "seed": seed, "episodes": episodes, "metric": metric}
-    running, start = {}, time.perf_counter()
+    running: dict[Any, Any] = {}  # backend handle -> its optuna trial
+    start = time.perf_counter()
     with open_backend(jobs=jobs, ray=ray) as backend:
         while _counted(study) + len(running) < trials or running:
             while len(running) < jobs and _counted(study) + len(running) < trials:

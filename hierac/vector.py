@@ -6,14 +6,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from copy import deepcopy
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Protocol, TypeVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import concatenate, iterate
 
-from hierac.config import ConfigT
 from hierac.errors import EnvOutputError, NonFiniteError, ObservationSpaceError
 from hierac.inference import infer_tree
 from hierac.observations import ObsEncoder
@@ -21,6 +20,19 @@ from hierac.spaces import Codec, make_codec
 from hierac.tree import ActionTree, load_tree
 
 EnvLike = str | Callable[[], gym.Env] | gym.Env | VectorEnv
+
+
+class _EnvCountConfig(Protocol):
+    """A config with ``n_envs`` (HPPOConfig, BaselineConfig)."""
+
+    @property
+    def n_envs(self) -> int: ...
+    @property
+    def model_fields_set(self) -> set[str]: ...
+    def model_dump(self) -> dict[str, Any]: ...
+
+
+EnvCountConfigT = TypeVar("EnvCountConfigT", bound=_EnvCountConfig)
 
 
 class Setup(NamedTuple):
@@ -146,12 +158,13 @@ def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> t
     if isinstance(env, str):
         fns = [lambda: gym.make(env)] * n_envs
     elif isinstance(env, gym.Env):
-        if n_envs > 1 and env.spec is None:
+        spec = env.spec
+        if n_envs > 1 and spec is None:
             raise ValueError(
                 f"{n_envs} copies of env {env_name(env)!r} are needed but it has no spec to copy it from; "
                 "pass an env id or a zero-argument callable instead, or n_envs=1"
             )
-        fns = [lambda: env] + [lambda: gym.make(env.spec)] * (n_envs - 1)
+        fns = [lambda: env] + ([] if spec is None else [lambda: gym.make(spec)] * (n_envs - 1))
     elif callable(env):
         fns = [env] * n_envs
     else:
@@ -161,7 +174,7 @@ def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> t
     return SameStepSyncVectorEnv(fns), not isinstance(env, gym.Env)
 
 
-def sized_config(config: ConfigT, envs: VectorEnv, name: str) -> ConfigT:
+def sized_config(config: EnvCountConfigT, envs: VectorEnv, name: str) -> EnvCountConfigT:
     """``config`` with ``n_envs`` set to the vector env's ``num_envs``: a ``VectorEnv`` passed in decides how
     many envs there are. A config that sets another ``n_envs`` explicitly is refused before any step."""
     if config.n_envs == envs.num_envs:
