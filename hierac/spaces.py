@@ -361,7 +361,7 @@ class TupleCodec(_TwoLevelCodec):
                 )
 
     @classmethod
-    def space_for(cls, tree: ActionTree) -> gym.Space:
+    def space_for(cls, tree: ActionTree) -> spaces.Tuple:
         return spaces.Tuple((spaces.Discrete(len(_two_level_root(tree).options)), spaces.Tuple(_option_boxes(tree))))
 
     def encode(self, discrete: np.ndarray, continuous: np.ndarray) -> Any:
@@ -384,7 +384,7 @@ class ConcatCodec(_TwoLevelCodec):
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
         nodes = [tree.nodes[i].node for i in self.option_nodes if i is not None]
-        expected = cast(spaces.Tuple, self.space_for(tree)).spaces[1]
+        expected = self.space_for(tree).spaces[1]
         if expected != self.space.spaces[1]:
             raise TreeSpaceMismatch(
                 f"the parameters of tree {tree.name!r} (nodes {[n.name for n in nodes]}, concatenated in option "
@@ -394,7 +394,7 @@ class ConcatCodec(_TwoLevelCodec):
         self._splits = np.cumsum(sizes)[:-1]
 
     @classmethod
-    def space_for(cls, tree: ActionTree) -> gym.Space:
+    def space_for(cls, tree: ActionTree) -> spaces.Tuple:
         boxes = _option_boxes(tree)
         low, high = np.concatenate([b.low for b in boxes]), np.concatenate([b.high for b in boxes])
         return spaces.Tuple(
