@@ -8,7 +8,11 @@ reach ``info["success"]`` it prints its length, the root options of its last 10 
 frequencies of ``--samples`` sampled actions at its final observation. A failure whose last ``--stall``
 steps all took one root option is counted as a stall: a state the deterministic policy repeats until the
 episode ends, where a sampled policy would take another option with the printed probability. Last, the share
-of each root option over every greedy step of every episode.
+of each root option over every greedy step of every episode, and for each parameter of a root option's
+continuous child, over the greedy steps that took that option: how often the greedy value and one sampled
+value (drawn at the same observation) lie on a bound, and their mean distance as a share of the range. A
+sampled value far more often on a bound than the greedy one marks a wide Gaussian cut at the bounds: the
+samples pile up at the two ends while the greedy action, the mean, lies between them.
 """
 
 import argparse
@@ -17,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the bundled tasks)
-from hierac import load_agent
+from hierac import Agent, load_agent
 
 
 def main() -> None:
@@ -34,6 +38,7 @@ def main() -> None:
     env = gym.make(args.env)
     failures = stalls = 0
     shares = np.zeros(len(names))  # root options over every greedy step
+    params = Spread(agent)
     other = []  # at each stall: the sampled probability of leaving the stalled option
     for episode in range(args.episodes):
         obs, info = env.reset(seed=args.seed + episode)
@@ -42,6 +47,7 @@ def main() -> None:
         while not done:
             action = agent.act(obs, info)
             options.append(int(action[0]))
+            params.add(obs)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
         shares += np.bincount(options, minlength=len(names))
@@ -62,6 +68,36 @@ def main() -> None:
           f"average" if other else ""))  # fmt: skip
     shares /= shares.sum()
     print("root options over every greedy step: " + ", ".join(f"{n} {p:.2f}" for n, p in zip(names, shares)))
+    params.report()
+
+
+class Spread:
+    """Greedy against sampled values of the root options' continuous children, at the greedy steps, in the
+    policy's normalised space (the bounds are -1 and 1; a value past one acts as the bound)."""
+
+    def __init__(self, agent: Agent):
+        self.agent = agent
+        self.children = agent.layout.children[0]  # the root is node 0
+        self.rows: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
+
+    def add(self, obs: np.ndarray) -> None:
+        greedy_d, greedy_c = self.agent.act_batch(obs[None])
+        sampled_d, sampled_c = self.agent.act_batch(obs[None], deterministic=False)
+        child = self.children[int(greedy_d[0, 0])]
+        # a sample that took another option has no value for this one
+        if child is not None and child in self.agent.layout.slices and sampled_d[0, 0] == greedy_d[0, 0]:
+            cut = self.agent.layout.slices[child]
+            self.rows.setdefault(child, []).append((greedy_c[0, cut], sampled_c[0, cut]))
+
+    def report(self) -> None:
+        for child, rows in self.rows.items():
+            greedy, sampled = (np.clip(np.array(side), -1.0, 1.0) for side in zip(*rows))
+            for j in range(greedy.shape[1]):
+                at_bound = [np.mean(np.abs(v[:, j]) >= 1.0) for v in (greedy, sampled)]
+                spread = np.mean(np.abs(sampled[:, j] - greedy[:, j])) / 2.0
+                print(f"{self.agent.layout.nodes[child].name}[{j}] over {len(rows)} greedy steps: on a bound greedy "
+                      f"{at_bound[0]:.2f}, sampled {at_bound[1]:.2f}; mean |sampled - greedy| {spread:.3f} of the "
+                      f"range")  # fmt: skip
 
 
 if __name__ == "__main__":

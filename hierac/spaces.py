@@ -283,9 +283,22 @@ class OneOfCodec(Codec):
                 self._decode(child, part, discrete, continuous)
 
 
-def _two_level_root(tree: ActionTree) -> DiscreteNode:
-    """The root of a two-level tree: a discrete node whose options are continuous nodes or None."""
-    return cast(DiscreteNode, tree.root)
+def _two_level_root(tree: ActionTree, space: gym.Space | None = None) -> DiscreteNode:
+    """The root of a two-level tree: a discrete node whose options are continuous nodes or None.
+
+    Raises:
+        TreeSpaceMismatch: the tree is not two-level (``space``: the env's space, named in the message).
+    """
+    root = tree.root
+    if not isinstance(root, DiscreteNode) or any(
+        c is not None and not isinstance(c, ContinuousNode) for c in root.options.values()
+    ):
+        given = "" if space is None else f"the env's action space {space!r} is a two-level parameterized space, but "
+        raise TreeSpaceMismatch(
+            f"{given}tree {tree.name!r} is not two-level (a discrete root whose options are continuous nodes or "
+            "null), as the tuple and concat conventions need"
+        )
+    return root
 
 
 def _option_boxes(tree: ActionTree) -> list[spaces.Box]:
@@ -310,14 +323,8 @@ class _TwoLevelCodec(Codec):
 
     def __init__(self, tree: ActionTree, space: gym.Space):
         super().__init__(tree, space)
+        _two_level_root(tree, space)
         root = tree.nodes[0]
-        if not isinstance(root.node, DiscreteNode) or any(
-            c is not None and not isinstance(c, ContinuousNode) for c in root.node.options.values()
-        ):
-            raise TreeSpaceMismatch(
-                f"the env's action space {space!r} is a two-level parameterized space, but tree {tree.name!r} "
-                f"is not two-level (a discrete root whose options are continuous nodes or null)"
-            )
         if self.space.spaces[0] != spaces.Discrete(root.size):
             raise _mismatch(tree, root, spaces.Discrete(root.size), self.space.spaces[0])
         # the continuous node index of each option (None for a parameterless option)

@@ -121,6 +121,9 @@ def test_mismatch_names_the_node_and_both_shapes():
                                          spaces.Box(-1.0, 1.0, (1,), np.float32), spaces.Discrete(2)]))  # fmt: skip
     with pytest.raises(TreeSpaceMismatch, match="not two-level"):
         make_codec(THREE, TUPLE_SPACE)
+    for codec in (TupleCodec, ConcatCodec):  # the space of a convention for a tree it cannot encode
+        with pytest.raises(TreeSpaceMismatch, match=f"tree '{THREE.name}' is not two-level"):
+            codec.space_for(THREE)
     with pytest.raises(TreeSpaceMismatch, match="concatenated in option order"):
         make_codec(MOVING, spaces.Tuple((spaces.Discrete(3), spaces.Box(-1, 1, (3,), np.float32))))
     with pytest.raises(TreeSpaceMismatch, match=r"node 'action' .* the env has MultiBinary\(3\)"):
