@@ -61,17 +61,26 @@ class HPPOConfig(BaseModel):
         "training to the second at target_entropy_until: explored early, near-deterministic at the end, so the "
         "greedy policy is the one trained. None: no pull.",
     )
+    entropy_ceiling: tuple[float, float] | None = Field(
+        None,
+        description="Discrete nodes: a ceiling on the mean normalised entropy, going linearly from the first value "
+        "to the second at target_entropy_until like target_entropy, which is then the floor: the pull acts only "
+        "outside [floor, ceiling] (a ceiling below the floor is the floor), so a node that explores more than "
+        "the floor is left free, and the band closes on the end target. None: each node is pulled toward "
+        "target_entropy itself (results/tuning.md compares the two).",
+    )
     target_entropy_until: float = Field(
         0.75,
         gt=0,
         le=1,
-        description="Fraction of training at which target_entropy reaches its second value, "
+        description="Fraction of training at which target_entropy and entropy_ceiling reach their second values, "
         "held from there on (the learning rate, annealed, is still large enough there to follow it).",
     )
     entropy_pull: float = Field(
         1.0,
         ge=0,
-        description="Weight of the pull: entropy_pull / 2 * (normalised entropy - target)^2 per discrete node.",
+        description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the normalised entropy's distance "
+        "to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
@@ -109,8 +118,10 @@ class HPPOConfig(BaseModel):
             raise ValueError(
                 f"n_envs * n_steps = {self.batch_size} is smaller than n_minibatches = {self.n_minibatches}"
             )
-        if self.target_entropy is not None and not all(0 <= f <= 1 for f in self.target_entropy):
-            raise ValueError(f"target_entropy {self.target_entropy} must be two fractions in [0, 1] (or None)")
+        for key in ("target_entropy", "entropy_ceiling"):
+            value = getattr(self, key)
+            if value is not None and not all(0 <= f <= 1 for f in value):
+                raise ValueError(f"{key} {value} must be two fractions in [0, 1] (or None)")
         return self
 
     @property
@@ -145,8 +156,9 @@ def check_node_keys(config: BaseModel, node_names: Sequence[str], tree: str = "t
 def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     """The fields of a config saved with an agent or a run folder (every field of its time), read today: a
     saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter; one
-    without ``target_entropy`` trained with no entropy pull."""
-    return {"state_std": False, "target_entropy": None, **fields}
+    without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
+    the target."""
+    return {"state_std": False, "target_entropy": None, "entropy_ceiling": None, **fields}
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

@@ -3,13 +3,14 @@
 For node n, ``ratio_n = exp(logp_n - logp_n_old)`` and the clipped surrogate
 ``min(ratio_n * A, clip(ratio_n, 1 - eps, 1 + eps) * A)`` is summed over the steps where n was on the executed
 path and divided by the batch size; in the two-level case these are the paper's r^d and r^c objectives.
-``loss = -sum_n surrogate_n + c_v * value_loss - sum_n c_e(n) * entropy_n + sum_d p / 2 * (h_d - h*)^2``:
+``loss = -sum_n surrogate_n + c_v * value_loss - sum_n c_e(n) * entropy_n + sum_d p / 2 * dist(h_d, [lo, hi])^2``:
 the last term pulls each discrete node d's mean normalised entropy ``h_d`` (its entropy over the log of the
-number of options open, so 1 is uniform for any number of options) toward the target ``h*`` of the
-schedule ``target_entropy``. A fixed weight on the raw entropy means different things for nodes of 2 and of
-20 options and at different points of training; the target says how random each discrete choice should be:
-open early, so every option is tried, and near-deterministic at the end, so that the greedy policy an agent
-is judged by is the policy it trained as.
+number of options open, so 1 is uniform for any number of options) toward the target of the schedule
+``target_entropy``, or with ``entropy_ceiling`` into the band from that target (the floor ``lo``) to the
+ceiling ``hi``; without a ceiling ``lo = hi``. A fixed weight on the raw entropy means different things for
+nodes of 2 and of 20 options and at different points of training; the target says how random each discrete
+choice should be: open early, so every option is tried, and near-deterministic at the end, so that the greedy
+policy an agent is judged by is the policy it trained as.
 """
 
 from __future__ import annotations
@@ -91,10 +92,10 @@ def hppo_loss(
     mb: Batch,
     config: HPPOConfig,
     ent_coefs: torch.Tensor,
-    target: float | None = None,
+    band: tuple[float, float] | None = None,
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``target``
-    is the normalised entropy the discrete nodes are pulled toward (None: no pull)."""
+    """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
+    the (floor, ceiling) of normalised entropy the discrete nodes are pulled into (None: no pull)."""
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous)
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
@@ -137,9 +138,11 @@ def hppo_loss(
     choosing = weight * (log_size > 0)
     n_choosing = choosing.sum(0)
     norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
-    if target is not None:
+    if band is not None:
         pulled = n_choosing > 0
-        loss = loss + config.entropy_pull / 2 * (norm_entropy - target).pow(2)[pulled].sum()
+        floor, ceiling = band
+        distance = (norm_entropy - ceiling).clamp(min=0) + (norm_entropy - floor).clamp(max=0)
+        loss = loss + config.entropy_pull / 2 * distance.pow(2)[pulled].sum()
 
     with torch.no_grad():
         n_active = weight.sum(0).clamp(min=1)
@@ -168,14 +171,20 @@ def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float =
     return scale * torch.full((len(node_names),), weights)
 
 
-def entropy_target(config: HPPOConfig, progress: float = 0.0) -> float | None:
-    """The normalised entropy the discrete nodes are pulled toward after ``progress`` (a fraction) of
-    training: ``target_entropy``'s first value at the start, going linearly to its second at
-    ``target_entropy_until``, and held there."""
+def entropy_band(config: HPPOConfig, progress: float = 0.0) -> tuple[float, float] | None:
+    """The (floor, ceiling) of normalised entropy the discrete nodes are pulled into after ``progress`` (a
+    fraction) of training: each goes linearly from its schedule's first value (``target_entropy``,
+    ``entropy_ceiling``) at the start to its second at ``target_entropy_until``, held there; the ceiling is
+    never below the floor, and without one the band is the floor alone."""
     if config.target_entropy is None:
         return None
-    start, end = config.target_entropy
-    return start + (end - start) * min(1.0, progress / config.target_entropy_until)
+    at = min(1.0, progress / config.target_entropy_until)
+
+    def scheduled(start_end: tuple[float, float]) -> float:
+        return start_end[0] + (start_end[1] - start_end[0]) * at
+
+    floor = scheduled(config.target_entropy)
+    return floor, floor if config.entropy_ceiling is None else max(floor, scheduled(config.entropy_ceiling))
 
 
 def update(
@@ -186,13 +195,14 @@ def update(
     progress: float = 0.0,
 ) -> dict[str, float]:
     """Epochs of minibatch updates over one rollout, ``progress`` (a fraction) into training, which sets the
-    entropy weights (:func:`entropy_weights`) and target (:func:`entropy_target`). Returns diagnostics averaged
+    entropy weights (:func:`entropy_weights`) and band (:func:`entropy_band`). Returns diagnostics averaged
     over minibatches, per node under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``,
-    ``norm_entropy/<node>``, ``ent_coef/<node>``, and ``entropy_target`` (NaN: no pull), plus the first
+    ``norm_entropy/<node>``, ``ent_coef/<node>``, and ``entropy_target`` and ``entropy_ceiling`` (the band's
+    floor and ceiling; NaN: no pull), plus the first
     minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.head_nodes]
     ent_coefs = entropy_weights(config, names, progress)
-    target = entropy_target(config, progress)
+    band = entropy_band(config, progress)
     params = list(policy.parameters())
     sums: dict[str, torch.Tensor] = {}
     n_updates = 0
@@ -202,7 +212,7 @@ def update(
         shuffled = batch.select(torch.randperm(batch.obs.shape[0]))
         bounds = np.linspace(0, batch.obs.shape[0], config.n_minibatches + 1).astype(int)
         for start, stop in zip(bounds[:-1], bounds[1:]):
-            loss, diag = hppo_loss(policy, shuffled.select(slice(start, stop)), config, ent_coefs, target)
+            loss, diag = hppo_loss(policy, shuffled.select(slice(start, stop)), config, ent_coefs, band)
             if not torch.isfinite(loss):
                 raise NonFiniteError(
                     f"the H-PPO loss is not finite (pg_loss {diag['pg_loss']:.4g}, v_loss {diag['v_loss']:.4g}); "
@@ -225,7 +235,8 @@ def update(
     out: dict[str, float] = {
         "first_ratio_max_dev": cast(float, first_dev),  # set by the first minibatch
         "updates": float(n_updates),
-        "entropy_target": float("nan") if target is None else target,
+        "entropy_target": float("nan") if band is None else band[0],
+        "entropy_ceiling": float("nan") if band is None else band[1],
     }
     for key, value in means.items():
         if value.ndim == 0:

@@ -104,21 +104,33 @@ def test_entropy_weights_reach_the_update():
     assert (sharpened < plain_entropy).all(), (sharpened, plain_entropy)
 
 
-def test_entropy_target_goes_linearly_from_start_to_end():
-    config = HPPOConfig(target_entropy=(0.6, 0.1), target_entropy_until=1.0)
-    assert [hppo.entropy_target(config, p) for p in (0.0, 0.5, 1.0)] == pytest.approx([0.6, 0.35, 0.1])
-    held = HPPOConfig(target_entropy=(0.6, 0.1), target_entropy_until=0.5)
-    assert [hppo.entropy_target(held, p) for p in (0.25, 0.5, 0.9)] == pytest.approx([0.35, 0.1, 0.1])
-    assert hppo.entropy_target(HPPOConfig(target_entropy=None), 0.5) is None
-    with pytest.raises(ValueError, match="target_entropy"):
-        HPPOConfig(target_entropy=(0.5, 1.5))
+def test_entropy_band_goes_linearly_from_start_to_end():
+    config = HPPOConfig(target_entropy=(0.6, 0.1), entropy_ceiling=(1.0, 0.3), target_entropy_until=1.0)
+    np.testing.assert_allclose([hppo.entropy_band(config, p) for p in (0.0, 0.5, 1.0)],
+                               [(0.6, 1.0), (0.35, 0.65), (0.1, 0.3)])  # fmt: skip
+    held = HPPOConfig(target_entropy=(0.6, 0.1), entropy_ceiling=None, target_entropy_until=0.5)
+    np.testing.assert_allclose([hppo.entropy_band(held, p) for p in (0.25, 0.5, 0.9)],
+                               [(0.35, 0.35), (0.1, 0.1), (0.1, 0.1)])  # fmt: skip
+    # a ceiling that ends below the floor is the floor there
+    crossing = HPPOConfig(target_entropy=(0.5, 0.2), entropy_ceiling=(1.0, 0.0), target_entropy_until=1.0)
+    np.testing.assert_allclose(hppo.entropy_band(crossing, 1.0), (0.2, 0.2))
+    assert hppo.entropy_band(HPPOConfig(target_entropy=None), 0.5) is None
+    for key in ("target_entropy", "entropy_ceiling"):
+        with pytest.raises(ValueError, match=key):
+            HPPOConfig(**{key: (0.5, 1.5)})
+
+
+def test_inside_the_band_there_is_no_pull():
+    # the band [0, 1] holds every entropy: the update is the one without a pull, to the bit
+    banded, _ = _updated(target_entropy=(0.0, 0.0), entropy_ceiling=(1.0, 1.0), entropy_pull=50.0)
+    torch.testing.assert_close(banded, _updated()[0], rtol=0, atol=0)
 
 
 def test_the_pull_moves_discrete_entropies_toward_the_target():
     # the same update pulled toward 1 (uniform) and toward 0 (deterministic), against no pull
     _, free = _updated(max_grad_norm=1e6)
     _, opened = _updated(target_entropy=(1.0, 1.0), entropy_pull=50.0, max_grad_norm=1e6)
-    _, sharpened = _updated(target_entropy=(0.0, 0.0), entropy_pull=50.0, max_grad_norm=1e6)
+    _, sharpened = _updated(target_entropy=(0.0, 0.0), entropy_ceiling=None, entropy_pull=50.0, max_grad_norm=1e6)
     discrete = [
         i for i, info in enumerate(load_tree(contextual.THREE_LEVEL_TREE).head_nodes) if info.kind == "discrete"
     ]

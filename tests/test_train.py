@@ -157,6 +157,17 @@ def test_an_agent_saved_before_the_state_dependent_std_loads_with_its_log_std_pa
     assert repr(loaded.act(obs, info)) == repr(agent.act(obs, info))
 
 
+def test_an_agent_saved_before_the_entropy_band_loads_with_the_settings_it_trained_with(tmp_path):
+    agent = hierac.train(contextual.TWO_LEVEL_TREE, contextual.TwoLevelConcat, total_steps=256, seed=0, verbose=0,
+                         config={**FAST, "entropy_ceiling": (1.0, 0.0)})  # fmt: skip
+    assert hierac.load_agent(agent.save(tmp_path / "new.pt")).config.entropy_ceiling == (1.0, 0.0)
+    state = agent.state_dict()
+    del state["config"]["entropy_ceiling"]  # as an agent file of that time holds it: pulled toward the target
+    torch.save(state, tmp_path / "old.pt")
+    loaded = hierac.load_agent(tmp_path / "old.pt")
+    assert loaded.config.entropy_ceiling is None and loaded.config.target_entropy == agent.config.target_entropy
+
+
 def test_evaluate_without_success_info_and_stochastic():
     agent = hierac.train(None, "CartPole-v1", total_steps=256, seed=0, config=dict(n_envs=2, n_steps=64), verbose=0)
     stats = agent.evaluate("CartPole-v1", episodes=7, seed=0, deterministic=False)
