@@ -122,6 +122,8 @@ class HPPOConfig(BaseModel):
             value = getattr(self, key)
             if value is not None and not all(0 <= f <= 1 for f in value):
                 raise ValueError(f"{key} {value} must be two fractions in [0, 1] (or None)")
+        if self.entropy_ceiling is not None and self.target_entropy is None:
+            raise ValueError("entropy_ceiling needs target_entropy, the floor of its band (target_entropy is None)")
         return self
 
     @property

@@ -198,8 +198,8 @@ def update(
     entropy weights (:func:`entropy_weights`) and band (:func:`entropy_band`). Returns diagnostics averaged
     over minibatches, per node under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``,
     ``norm_entropy/<node>``, ``ent_coef/<node>``, and ``entropy_target`` and ``entropy_ceiling`` (the band's
-    floor and ceiling; NaN: no pull), plus the first
-    minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows here)."""
+    floor and ceiling; NaN: no pull), plus the first minibatch's ``first_ratio_max_dev`` (0 up to rounding: a
+    buffer or log-prob bug shows here)."""
     names = [info.name for info in policy.tree.head_nodes]
     ent_coefs = entropy_weights(config, names, progress)
     band = entropy_band(config, progress)

@@ -118,6 +118,8 @@ def test_entropy_band_goes_linearly_from_start_to_end():
     for key in ("target_entropy", "entropy_ceiling"):
         with pytest.raises(ValueError, match=key):
             HPPOConfig(**{key: (0.5, 1.5)})
+    with pytest.raises(ValueError, match="entropy_ceiling needs target_entropy"):
+        HPPOConfig(target_entropy=None, entropy_ceiling=(1.0, 0.0))
 
 
 def test_inside_the_band_there_is_no_pull():
