@@ -10,7 +10,7 @@ task. Training runs 1M env steps; the greedy policy (the most likely option at e
 Gaussian) then plays 500 episodes.
 
 Measured from a fresh clone with the README's first command (seed 0, a shared 2-core machine, at commit
-31444e6): 1M env steps in 592 s with other jobs beside it, then 99.6% greedy success over 500 episodes
+77d158d): 1M env steps in 494 s with other jobs beside it, then 99.6% greedy success over 500 episodes
 (mean return 16.78).
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
