@@ -164,7 +164,7 @@ def _check_open(layout: Layout, masks: np.ndarray, sources: str, where: str) -> 
         here = reachable[info.index]
         children = layout.children.get(info.index, [])
         if info.name not in layout.mask_slices:  # a product node: all its children act
-            reachable.update({child: here for child in children if child is not None})
+            reachable.update({child: here for child in cast("list[int]", children)})  # every child is a node
             continue
         allowed = masks[:, layout.mask_slices[info.name]]
         closed = here & ~allowed.any(axis=1)

@@ -164,7 +164,7 @@ class HybridActorCritic(nn.Module):
                 entropies.append(zeros)
                 continue
             x = features
-            if info.condition is not None:  # info.conditioned
+            if info.condition is not None:  # info.conditioned, spelled out so the index's type narrows
                 choice = discrete[:, layout.column[info.condition]]
                 x = torch.cat([features, nn.functional.one_hot(choice, layout.nodes[info.condition].size).float()], -1)
             if info.kind == "discrete":
@@ -260,7 +260,7 @@ class Actor:
                 continue
             sample = self.samplers[position]
             x = features
-            if info.condition is not None:  # info.conditioned
+            if info.condition is not None:  # info.conditioned, spelled out so the index's type narrows
                 one_hot = np.eye(layout.nodes[info.condition].size, dtype=np.float32)[
                     discrete[:, layout.column[info.condition]]
                 ]

@@ -244,7 +244,7 @@ class OneOfCodec(Codec):
                 return np.int64(choice + cast(spaces.Discrete, space).start)
             child = layout.children[index][choice]
             return (np.int64(choice), _EMPTY if child is None else self._encode(child, discrete, continuous))
-        children = [c for c in layout.children[index] if c is not None]  # a product node: every child is a node
+        children = cast("list[int]", layout.children[index])  # a product node: every child is a node
         if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
             row = discrete[[layout.column[c] for c in children]]
             return (row + np.ravel(getattr(space, "start", 0))).reshape(space.shape).astype(space.dtype)
@@ -272,7 +272,7 @@ class OneOfCodec(Codec):
             if child is not None:
                 self._decode(child, sub, discrete, continuous)
         else:  # a product node: every child is a node
-            children = [c for c in layout.children[index] if c is not None]
+            children = cast("list[int]", layout.children[index])
             if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):
                 row = np.ravel(action) - np.ravel(getattr(space, "start", 0))
                 discrete[[layout.column[c] for c in children]] = row
