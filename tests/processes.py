@@ -1,6 +1,7 @@
 """Helpers for tests that start a driver process and watch its workers (Linux: process states from /proc)."""
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -28,10 +29,16 @@ def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
         time.sleep(0.1)
 
 
+def _default_sigint() -> None:
+    # a shell without job control starts background jobs with SIGINT ignored, and children inherit that, so a
+    # suite started with `&` would give a driver that Ctrl-C cannot reach: start it as a terminal would
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_driver(argv: list[str], cwd: Path) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), *sys.path])}
     return subprocess.Popen([sys.executable, *argv], cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)  # fmt: skip
+                            text=True, preexec_fn=_default_sigint)  # fmt: skip
 
 
 def spawned_workers(pid: int) -> list[int]:
