@@ -7,8 +7,8 @@
 
 Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
 with the ``--set`` fields on top; with ``--defaults``, ``HPPOConfig()`` instead of the task's settings), then
-prints the training success rate at 9 evenly spaced points and the greedy and stochastic success over
-``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the table's cells are). ``--takeoff RATE
+prints the training success rate and each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for
+uniform) at 9 evenly spaced points, and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the table's cells are). ``--takeoff RATE
 STEPS`` instead stops training, on the same schedule, once the training success over the last 100 episodes
 reaches RATE or past STEPS env steps, and prints where it stopped. The probes in ``results/tuning.md`` were
 run this way, each against the task's settings of its time.
@@ -52,11 +52,14 @@ def main() -> None:
         return
     if args.save:
         agent.save(args.save)
-    curve = [agent.history[int(i * (len(agent.history) - 1) / 8)]["success_rate"] for i in range(9)]
+    points = [agent.history[int(i * (len(agent.history) - 1) / 8)] for i in range(9)]
+    curve = [p["success_rate"] for p in points]
     greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
     sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
     print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
           f"{sampled['success_rate']:.3f}; training success " + " ".join(f"{r:.2f}" for r in curve))  # fmt: skip
+    for key in (k for k in points[0] if k.startswith("norm_entropy/") and points[0][k] > 0):  # discrete nodes
+        print(f"  {key}: " + " ".join(f"{p[key]:.2f}" for p in points))
 
 
 if __name__ == "__main__":
