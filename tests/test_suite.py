@@ -36,3 +36,15 @@ def test_the_suite_is_a_command_of_the_cli(capsys):
     assert cli.main(["suite", "--help"]) == 0
     out = capsys.readouterr().out
     assert "examples:" in out and "hierac suite --quick" in out
+
+
+def test_a_cell_saved_before_a_config_field_existed_counts_as_the_same_config(tmp_path):
+    argv = ["--quick", "--tasks", "aim", "--seeds", "2", "--steps", "512", "--episodes", "2", "--out", str(tmp_path)]
+    assert suite.main(argv) == 0
+    old = tmp_path / "cells" / "defaults" / "aim" / "seed1.json"
+    cell = json.loads(old.read_text())
+    del cell["config"]["entropy_ceiling"]  # as the cells written before the field was added
+    old.write_text(json.dumps(cell))
+    assert suite.main(argv) == 0
+    text = (tmp_path / "defaults.md").read_text()
+    assert text.count("- `defaults`: HPPOConfig()") == 1 and "ran with 2 configurations" not in text
