@@ -1,4 +1,5 @@
-"""Probe a change of H-PPO settings on one task of the table: train one cell, print its curve and success.
+"""Probe a change of H-PPO settings on one task of the table or of the literature: train one cell, print its
+curve and success.
 
     python benchmarks/probe.py moving --seed 2 --set '{"n_envs": 16}'
     python benchmarks/probe.py chase_attack --set '{"anneal_ent": true}' --steps 500000
@@ -6,20 +7,25 @@
     python benchmarks/probe.py moving --defaults --set '{"hidden_sizes": [128, 128]}'   # over HPPOConfig()
 
 Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
-with the ``--set`` fields on top; with ``--defaults``, ``HPPOConfig()`` instead of the task's settings), then
-prints the training success rate and each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for
-uniform) at 9 evenly spaced points, and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the table's cells are). ``--takeoff RATE
-STEPS`` instead stops training, on the same schedule, once the training success over the last 100 episodes
-reaches RATE or past STEPS env steps, and prints where it stopped. The probes in ``results/tuning.md`` were
-run this way, each against the task's settings of its time.
+or from ``benchmarks/literature.py``'s tasks, which run ``HPPOConfig()``; the ``--set`` fields on top; with
+``--defaults``, ``HPPOConfig()`` instead of the task's settings), then prints the training success rate and
+each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) at 9 evenly spaced points,
+and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as
+the table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the
+training success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped.
+The probes in ``results/tuning.md`` were run this way, each against the task's settings of its time.
 """
 
 import argparse
 import json
 import time
 
+from literature import TASKS as LITERATURE
+
 from hierac.api import train
-from hierac.table import TASKS
+from hierac.table import TASKS as TABLE
+
+TASKS = {**TABLE, **LITERATURE}
 
 
 def main() -> None:

@@ -9,9 +9,9 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured from a fresh clone with the README's first command (seed 0, a shared 2-core machine, at commit
-77d158d): 1M env steps in 494 s with other jobs beside it, then 99.6% greedy success over 500 episodes
-(mean return 16.78).
+Measured from a fresh clone with the README's first command (seed 0, a 2-core machine, at commit 14d0534):
+1M env steps in 257 s with the tests beside it, then 99.2% greedy success over 500 episodes (mean return
+16.75). Runs on other machines differ in the last bits of their floats, and so in their figures.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
