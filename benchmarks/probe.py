@@ -48,7 +48,8 @@ def main() -> None:
 
     start = time.perf_counter()
     config = {**({} if args.defaults else task.hppo), **args.set}
-    agent = train(task.load_tree(), task.env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
+    tree = task.load_tree()
+    agent = train(tree, task.env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
                   verbose=0, on_update=takeoff if args.takeoff else None)  # fmt: skip
     seconds = time.perf_counter() - start
     if args.takeoff:
@@ -64,7 +65,7 @@ def main() -> None:
     sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
     print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
           f"{sampled['success_rate']:.3f}; training success " + " ".join(f"{r:.2f}" for r in curve))  # fmt: skip
-    for key in (k for k in points[0] if k.startswith("norm_entropy/") and points[0][k] > 0):  # discrete nodes
+    for key in (f"norm_entropy/{info.name}" for info in tree.head_nodes if info.kind == "discrete"):
         print(f"  {key}: " + " ".join(f"{p[key]:.2f}" for p in points))
 
 
