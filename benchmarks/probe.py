@@ -8,11 +8,13 @@ curve and success.
 
 Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
 or from ``benchmarks/literature.py``'s tasks, which run ``HPPOConfig()``; the ``--set`` fields on top; with
-``--defaults``, ``HPPOConfig()`` instead of the task's settings), then prints the training success rate and
-each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) at 9 evenly spaced points,
+``--defaults``, ``HPPOConfig()`` instead of the task's settings), then prints the training success rate,
+each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) and every other node's entropy
+(``entropy/<node>``) at 9 evenly spaced points,
 and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as
 the table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the
-training success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped.
+training success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped
+and the curve up to there, with no evaluation.
 The probes in ``results/tuning.md`` were run this way, each against the task's settings of its time.
 """
 
@@ -52,20 +54,22 @@ def main() -> None:
     agent = train(tree, task.env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
                   verbose=0, on_update=takeoff if args.takeoff else None)  # fmt: skip
     seconds = time.perf_counter() - start
+    points = [agent.history[int(i * (len(agent.history) - 1) / 8)] for i in range(9)]
+    curve = "training success " + " ".join(f"{p['success_rate']:.2f}" for p in points)
     if args.takeoff:
         last = agent.history[-1]
         print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, stopped at {last['steps']:,} steps with "
-              f"training success {last['success_rate']:.2f}")  # fmt: skip
-        return
-    if args.save:
-        agent.save(args.save)
-    points = [agent.history[int(i * (len(agent.history) - 1) / 8)] for i in range(9)]
-    curve = [p["success_rate"] for p in points]
-    greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
-    sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
-    print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
-          f"{sampled['success_rate']:.3f}; training success " + " ".join(f"{r:.2f}" for r in curve))  # fmt: skip
-    for key in (f"norm_entropy/{info.name}" for info in tree.head_nodes if info.kind == "discrete"):
+              f"training success {last['success_rate']:.2f}; {curve}")  # fmt: skip
+    else:
+        if args.save:
+            agent.save(args.save)
+        greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
+        sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
+        print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
+              f"{sampled['success_rate']:.3f}; {curve}")  # fmt: skip
+    print("  at env steps: " + " ".join(f"{p['steps']:,}" for p in points))
+    for info in tree.head_nodes:  # a discrete node's entropy normalised (1: uniform), a Gaussian's in nats
+        key = f"{'norm_entropy' if info.kind == 'discrete' else 'entropy'}/{info.name}"
         print(f"  {key}: " + " ".join(f"{p[key]:.2f}" for p in points))
 
 

@@ -1,6 +1,6 @@
 """The main job: train H-PPO on the three-level Football task for about 10 minutes, then report its greedy success.
 
-    python examples/quickstart.py [--steps N --seed S --out DIR]
+    python examples/quickstart.py [--steps N --seed S --out DIR --set JSON]
 
 Football3Level-v0: one player on half a pitch with no goalie must get to the ball and score, by moving
 (dash(power, direction) or turn(direction)) or playing the ball (kick(power, direction) or shoot at the left,
@@ -9,14 +9,17 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured from a fresh clone with the README's first command (seed 0, a 2-core machine, at commit 14d0534):
-1M env steps in 257 s with the tests beside it, then 99.2% greedy success over 500 episodes (mean return
-16.75). Runs on other machines differ in the last bits of their floats, and so in their figures.
+Measured with the README's first command (seed 0, a 2-core machine): 1M env steps in 196 s, then 55.8%
+greedy success over 500 episodes, where the policy sampled as it trained wins 97.0%: on this seed the greedy
+policy stalls, choosing a move to the end of the episode (`results/tuning.md`, "The greedy gap of the main
+job"). Runs on other
+machines, or with other BLAS threads, differ in the last bits of their floats, and so in their figures.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
 
 import argparse
+import json
 import shutil
 from pathlib import Path
 
@@ -32,17 +35,20 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=1_000_000, help="env steps to train (default 1M)")
     parser.add_argument("--seed", type=int, default=0, help="seed of torch, numpy and the envs (default 0)")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "quickstart", help="run folder (replaced)")
+    parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the defaults, as JSON")
     args = parser.parse_args()
 
     tree = hierac.load_tree(ROOT / "action_trees" / "football_3level.yaml")
     shutil.rmtree(args.out, ignore_errors=True)
-    agent = hierac.train(tree, ENV, total_steps=args.steps, seed=args.seed, run_dir=args.out)
+    agent = hierac.train(tree, ENV, total_steps=args.steps, seed=args.seed, run_dir=args.out, config=args.set)
     last = agent.history[-1]
     print(f"trained {last['steps']:,} env steps in {last['time']:.0f} s ({last['sps']:,.0f} steps/s); training "
           f"success over the last 100 episodes {last['success_rate']:.0%}")  # fmt: skip
     stats = agent.evaluate(ENV, episodes=500, seed=12_345)
     print(f"greedy success rate over {stats['episodes']} episodes: {stats['success_rate']:.1%} "
           f"(mean return {stats['mean_return']:.2f})")  # fmt: skip
+    sampled = agent.evaluate(ENV, episodes=500, seed=12_345, deterministic=False)
+    print(f"sampled, as it trained: {sampled['success_rate']:.1%} (mean return {sampled['mean_return']:.2f})")
     print(f"run folder: {args.out}  (hierac eval {args.out} | hierac render {args.out} --out football.gif)")
 
 

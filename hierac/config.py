@@ -55,29 +55,38 @@ class HPPOConfig(BaseModel):
         json_schema_extra=PER_NODE,
     )
     target_entropy: tuple[float, float] | None = Field(
-        (0.5, 0.0),
+        (0.8, 0.0),
         description="Discrete nodes: the mean normalised entropy (the entropy over the log of the number of open "
         "options, 1 for uniform) that each is pulled toward, going linearly from the first value at the start of "
-        "training to the second at target_entropy_until: explored early, near-deterministic at the end, so the "
-        "greedy policy is the one trained. None: no pull.",
+        "training to the second at target_entropy_until, held from there: by default a stiff floor from 0.8 to 0 by "
+        "half the run, so every option is tried until the task takes off. None: no pull.",
     )
     entropy_ceiling: tuple[float, float] | None = Field(
-        None,
+        (1.0, 1.0),
         description="Discrete nodes: a ceiling on the mean normalised entropy, going linearly from the first value "
-        "to the second at target_entropy_until like target_entropy, which is then the floor: the pull acts only "
+        "to the second at entropy_ceiling_until, while target_entropy is the floor: the pull acts only "
         "outside [floor, ceiling] (a ceiling below the floor is the floor), so a node that explores more than "
-        "the floor is left free, and the band closes on the end target. None: each node is pulled toward "
-        "target_entropy itself (results/tuning.md compares the two).",
+        "the floor is left free. The default (1, 1) leaves the floor alone: a node is pulled up when it explores "
+        "less than the floor, never down, and from target_entropy_until on (the floor 0) not at all. None: each "
+        "node is pulled toward target_entropy itself (results/tuning.md compares them). Unused without "
+        "target_entropy.",
     )
     target_entropy_until: float = Field(
-        0.75,
+        0.5,
         gt=0,
         le=1,
-        description="Fraction of training at which target_entropy and entropy_ceiling reach their second values, "
-        "held from there on (the learning rate, annealed, is still large enough there to follow it).",
+        description="Fraction of training at which target_entropy (and entropy_ceiling, unless "
+        "entropy_ceiling_until is set) reaches its second value, held from there on.",
+    )
+    entropy_ceiling_until: float | None = Field(
+        None,
+        gt=0,
+        le=1,
+        description="Fraction of training at which entropy_ceiling reaches its second value; None: "
+        "target_entropy_until, as the floor.",
     )
     entropy_pull: float = Field(
-        1.0,
+        10.0,
         ge=0,
         description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the normalised entropy's distance "
         "to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
@@ -122,8 +131,6 @@ class HPPOConfig(BaseModel):
             value = getattr(self, key)
             if value is not None and not all(0 <= f <= 1 for f in value):
                 raise ValueError(f"{key} {value} must be two fractions in [0, 1] (or None)")
-        if self.entropy_ceiling is not None and self.target_entropy is None:
-            raise ValueError("entropy_ceiling needs target_entropy, the floor of its band (target_entropy is None)")
         return self
 
     @property

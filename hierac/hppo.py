@@ -9,8 +9,9 @@ number of options open, so 1 is uniform for any number of options) toward the ta
 ``target_entropy``, or with ``entropy_ceiling`` into the band from that target (the floor ``lo``) to the
 ceiling ``hi``; without a ceiling ``lo = hi``. A fixed weight on the raw entropy means different things for
 nodes of 2 and of 20 options and at different points of training; the target says how random each discrete
-choice should be: open early, so every option is tried, and near-deterministic at the end, so that the greedy
-policy an agent is judged by is the policy it trained as.
+choice should be. The defaults make it a stiff floor alone, from 0.8 down to 0 by half the run: every option
+is tried until the task takes off, and the policy is then free to sharpen into the greedy one an agent is
+judged by.
 """
 
 from __future__ import annotations
@@ -174,17 +175,20 @@ def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float =
 def entropy_band(config: HPPOConfig, progress: float = 0.0) -> tuple[float, float] | None:
     """The (floor, ceiling) of normalised entropy the discrete nodes are pulled into after ``progress`` (a
     fraction) of training: each goes linearly from its schedule's first value (``target_entropy``,
-    ``entropy_ceiling``) at the start to its second at ``target_entropy_until``, held there; the ceiling is
+    ``entropy_ceiling``) at the start to its second at ``target_entropy_until`` (the ceiling: at
+    ``entropy_ceiling_until`` where that is set), held there; the ceiling is
     never below the floor, and without one the band is the floor alone."""
     if config.target_entropy is None:
         return None
-    at = min(1.0, progress / config.target_entropy_until)
 
-    def scheduled(start_end: tuple[float, float]) -> float:
-        return start_end[0] + (start_end[1] - start_end[0]) * at
+    def scheduled(start_end: tuple[float, float], until: float) -> float:
+        return start_end[0] + (start_end[1] - start_end[0]) * min(1.0, progress / until)
 
-    floor = scheduled(config.target_entropy)
-    return floor, floor if config.entropy_ceiling is None else max(floor, scheduled(config.entropy_ceiling))
+    floor = scheduled(config.target_entropy, config.target_entropy_until)
+    if config.entropy_ceiling is None:
+        return floor, floor
+    ceiling_until = config.entropy_ceiling_until or config.target_entropy_until
+    return floor, max(floor, scheduled(config.entropy_ceiling, ceiling_until))
 
 
 def update(

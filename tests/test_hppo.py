@@ -118,8 +118,15 @@ def test_entropy_band_goes_linearly_from_start_to_end():
     for key in ("target_entropy", "entropy_ceiling"):
         with pytest.raises(ValueError, match=key):
             HPPOConfig(**{key: (0.5, 1.5)})
-    with pytest.raises(ValueError, match="entropy_ceiling needs target_entropy"):
-        HPPOConfig(target_entropy=None, entropy_ceiling=(1.0, 0.0))
+    # a ceiling on a schedule of its own
+    late = HPPOConfig(target_entropy=(0.8, 0.0), entropy_ceiling=(1.0, 0.0), target_entropy_until=0.5,
+                      entropy_ceiling_until=1.0)  # fmt: skip
+    np.testing.assert_allclose([hppo.entropy_band(late, p) for p in (0.0, 0.25, 0.5, 0.75, 1.0)],
+                               [(0.8, 1.0), (0.4, 0.75), (0.0, 0.5), (0.0, 0.25), (0.0, 0.0)])  # fmt: skip
+    # the default ceiling leaves only the floor, gone from target_entropy_until on
+    defaults = HPPOConfig()
+    np.testing.assert_allclose([hppo.entropy_band(defaults, p) for p in (0.0, 0.25, 0.5, 1.0)],
+                               [(0.8, 1.0), (0.4, 1.0), (0.0, 1.0), (0.0, 1.0)])  # fmt: skip
 
 
 def test_inside_the_band_there_is_no_pull():

@@ -39,12 +39,14 @@ def test_the_suite_is_a_command_of_the_cli(capsys):
 
 
 def test_a_cell_saved_before_a_config_field_existed_counts_as_the_same_config(tmp_path):
-    argv = ["--quick", "--tasks", "aim", "--seeds", "2", "--steps", "512", "--episodes", "2", "--out", str(tmp_path)]
+    # a pull with no ceiling, as every cell written before entropy_ceiling existed trained
+    argv = ["--quick", "--tasks", "aim", "--seeds", "2", "--steps", "512", "--episodes", "2", "--out", str(tmp_path),
+            "--set", '{"entropy_ceiling": null}', "--label", "pull"]  # fmt: skip
     assert suite.main(argv) == 0
-    old = tmp_path / "cells" / "defaults" / "aim" / "seed1.json"
+    old = tmp_path / "cells" / "pull" / "aim" / "seed1.json"
     cell = json.loads(old.read_text())
     del cell["config"]["entropy_ceiling"]  # as the cells written before the field was added
     old.write_text(json.dumps(cell))
     assert suite.main(argv) == 0
     text = (tmp_path / "defaults.md").read_text()
-    assert text.count("- `defaults`: HPPOConfig()") == 1 and "ran with 2 configurations" not in text
+    assert text.count("- `pull`: HPPOConfig(entropy_ceiling=None)") == 1 and "ran with 2 configurations" not in text

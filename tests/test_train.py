@@ -17,11 +17,12 @@ FAST = dict(n_envs=8, n_steps=64, learning_rate=2e-3, n_epochs=8)
 
 @pytest.mark.parametrize(
     ("env", "tree", "steps"),
-    [(contextual.TwoLevelConcat, contextual.TWO_LEVEL_TREE, 80_000),  # the entropy pull's floor slows it: 40k won 68.6%
+    [(contextual.TwoLevelConcat, contextual.TWO_LEVEL_TREE, 60_000),
      (contextual.ThreeLevelOneOf, contextual.THREE_LEVEL_TREE, 40_000)],
 )  # fmt: skip
 def test_learns_contextual_tasks_to_90_percent_greedy_success(env, tree, steps):
-    agent = hierac.train(tree, env, total_steps=steps, seed=0, config=FAST, verbose=0)
+    # HPPOConfig() as shipped: lr 2e-3 with 8 epochs a rollout collapses the Gaussians under the entropy floor
+    agent = hierac.train(tree, env, total_steps=steps, seed=0, verbose=0)
     stats = agent.evaluate(env, episodes=500, seed=1)
     assert stats["episodes"] == 500
     assert stats["success_rate"] >= 0.9, stats
