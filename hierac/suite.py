@@ -35,12 +35,8 @@ from hierac.table import TASKS as TABLE_TASKS
 from hierac.table import Task, first_reach, run_cell
 
 SYNTHETIC_TARGET = 95.0  # % success a default should reach on each synthetic task
-# the table's budgets, but for Half Field Football: with the defaults' floor one seed in three takes longer
-# than the table's 3M steps (results/tuning.md)
-SUITE_STEPS = {"half_field_football": 5_000_000}
 SUITE: dict[str, Task] = {
-    **{name: Task(t.env, t.tree, SUITE_STEPS.get(name, t.steps), paper={"hppo": t.paper["hppo"]})
-       for name, t in TABLE_TASKS.items()},
+    **{name: Task(t.env, t.tree, t.steps, paper={"hppo": t.paper["hppo"]}) for name, t in TABLE_TASKS.items()},
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level", 1_000_000, paper={"hppo": 95.0}),
     "aim": Task("hierac_synthetic/Aim-v0", synthetic.TREES["aim"], 60_000, paper={"hppo": SYNTHETIC_TARGET}),
     "deep_tree": Task("hierac_synthetic/DeepTree-v0", synthetic.TREES["deep_tree"], 100_000,
