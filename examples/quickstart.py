@@ -9,7 +9,8 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured with the README's first command (seed 0, a 2-core machine): 1M env steps in 196 s, then 55.8%
+Measured with the README's first command from a fresh clone at commit 34597a2 (seed 0, a 2-core machine,
+another training run beside it): 1M env steps in 262 s, then 55.8%
 greedy success over 500 episodes, where the policy sampled as it trained wins 97.0%: on this seed the greedy
 policy stalls, choosing a move to the end of the episode (`results/tuning.md`, "The greedy gap of the main
 job"). Runs on other
