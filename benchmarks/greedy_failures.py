@@ -13,6 +13,12 @@ continuous child, over the greedy steps that took that option: how often the gre
 value (drawn at the same observation) lie on a bound, and their mean distance as a share of the range. A
 sampled value far more often on a bound than the greedy one marks a wide Gaussian cut at the bounds: the
 samples pile up at the two ends while the greedy action, the mean, lies between them.
+
+With ``--by-node``, it evaluates instead, over the same episodes, the greedy and the sampled policy and, for
+each node with a head, the policy that samples at that node and takes the mode everywhere else: the node
+whose sampling wins back the sampled policy's success is the one whose greedy choice fails::
+
+    python benchmarks/greedy_failures.py runs/quickstart/agent.pt hierac_envs/Football3Level-v0 --by-node
 """
 
 import argparse
@@ -32,8 +38,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=5000, help="reset seed of the first episode")
     parser.add_argument("--samples", type=int, default=4000, help="sampled actions per final observation")
     parser.add_argument("--stall", type=int, default=20, help="repeated steps that make a stall")
+    parser.add_argument("--by-node", action="store_true", help="success with each node sampled, the rest greedy")
     args = parser.parse_args()
     agent = load_agent(args.agent)
+    if args.by_node:
+        by_node(agent, args.env, args.episodes, args.seed)
+        return
     names = list(agent.tree.root.options)
     env = gym.make(args.env)
     failures = stalls = 0
@@ -47,14 +57,14 @@ def main() -> None:
         while not done:
             action = agent.act(obs, info)
             options.append(int(action[0]))
-            params.add(obs)
+            params.add(obs, info)
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
         shares += np.bincount(options, minlength=len(names))
         if info.get("success"):
             continue
         failures += 1
-        discrete, _ = agent.act_batch(np.repeat(obs[None], args.samples, 0), None, deterministic=False)
+        discrete, _ = agent.act_batch(*repeated((obs, info), args.samples), deterministic=False)
         freq = np.bincount(discrete[:, 0], minlength=len(names)) / args.samples
         last = options[-args.stall :]
         stalled = len(options) >= args.stall and len(set(last)) == 1
@@ -71,6 +81,24 @@ def main() -> None:
     params.report()
 
 
+def by_node(agent: Agent, env_id: str, episodes: int, seed: int) -> None:
+    nodes = [info.name for info in agent.layout.head_nodes]
+    modes = {"greedy": True, "sampled": False} | {f"sampled at {n} only": set(nodes) - {n} for n in nodes}
+    for name, deterministic in modes.items():
+        stats = agent.evaluate(env_id, episodes=episodes, deterministic=deterministic, seed=seed)
+        print(f"{name:<36} success {stats['success_rate']:.3f}  mean return {stats['mean_return']:.3f}")
+
+
+def repeated(value, n: int):
+    """One observation (or info) as a batch of ``n`` copies: arrays get a leading axis, dicts and tuples recurse
+    (so the sampled actions at a final observation see its masks)."""
+    if isinstance(value, dict):
+        return {key: repeated(v, n) for key, v in value.items()}
+    if isinstance(value, tuple):
+        return tuple(repeated(v, n) for v in value)
+    return np.repeat(np.asarray(value)[None], n, 0)
+
+
 class Spread:
     """Greedy against sampled values of the root options' continuous children, at the greedy steps, in the
     policy's normalised space (the bounds are -1 and 1; a value past one acts as the bound)."""
@@ -80,9 +108,10 @@ class Spread:
         self.children = agent.layout.children[0]  # the root is node 0
         self.rows: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
 
-    def add(self, obs: np.ndarray) -> None:
-        greedy_d, greedy_c = self.agent.act_batch(obs[None])
-        sampled_d, sampled_c = self.agent.act_batch(obs[None], deterministic=False)
+    def add(self, obs: np.ndarray, info: dict) -> None:
+        batch = repeated((obs, info), 1)
+        greedy_d, greedy_c = self.agent.act_batch(*batch)
+        sampled_d, sampled_c = self.agent.act_batch(*batch, deterministic=False)
         child = self.children[int(greedy_d[0, 0])]
         # a sample that took another option has no value for this one
         if child is not None and child in self.agent.layout.slices and sampled_d[0, 0] == greedy_d[0, 0]:

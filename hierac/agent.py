@@ -6,6 +6,7 @@ import os
 import pickle
 import tempfile
 from collections.abc import Callable
+from collections.abc import Set as AbstractSet
 from pathlib import Path
 from typing import Any, ClassVar, TypeVar
 
@@ -116,12 +117,16 @@ class BaseAgent:
         self,
         env: EnvLike,
         episodes: int = 100,
-        deterministic: bool = True,
+        deterministic: bool | AbstractSet[str] = True,
         seed: int | None = None,
         n_envs: int | None = None,
         on_step: Callable[[dict[str, Any]], None] | None = None,
     ) -> dict[str, float | None]:
         """Run ``episodes`` whole episodes (greedy by default) and report their statistics.
+
+        ``deterministic`` may also be a set of node names, for agents with a head per node (H-PPO): the mode at
+        those nodes, samples at the others. Which node's greedy choice costs the greedy policy its success is
+        then one evaluation per node (``benchmarks/greedy_failures.py --by-node``).
 
         ``seed`` seeds the envs' first reset and, for stochastic acting, a sampling stream of the evaluation's
         own: the agent's ``rng`` is left as it is. Without a seed, stochastic acting draws from the agent's ``rng``.
@@ -131,6 +136,8 @@ class BaseAgent:
             ``mean_return``, ``std_return``, ``mean_length``.
         """
         episodes, seed = arguments.count("episodes", episodes), arguments.seed("seed", seed)
+        if not isinstance(deterministic, bool):
+            self._check_modes(deterministic)
         if n_envs is None:  # an env instance without a spec cannot be copied: evaluate on it alone
             n_envs = 1 if isinstance(env, gym.Env) and env.spec is None else min(8, episodes)
         n_envs = arguments.count("n_envs", n_envs)
@@ -142,6 +149,11 @@ class BaseAgent:
         finally:
             if owned:
                 envs.close()
+
+    def _check_modes(self, nodes: AbstractSet[str]) -> None:
+        """Refuses per-node modes: this agent acts greedily or not as a whole."""
+        raise TypeError(f"{self.algo} acts greedily or not as a whole: deterministic must be True or False, "
+                        f"got {set(nodes)!r}")  # fmt: skip
 
     def _evaluate(self, envs, episodes, deterministic, seed, rng, on_step) -> dict[str, float | None]:
         codec = self.codec_for(envs.single_action_space)
@@ -228,6 +240,11 @@ class Agent(BaseAgent):
 
     def _act_rows(self, obs, masks, deterministic, rng):
         return self.actor(self.normalize(obs), masks, deterministic, rng)
+
+    def _check_modes(self, nodes: AbstractSet[str]) -> None:
+        if unknown := sorted(set(nodes) - {info.name for info in self.layout.nodes}):
+            raise ValueError(f"deterministic names node(s) {unknown} that {self.tree.name!r} does not have; its "
+                             f"nodes are {[info.name for info in self.layout.nodes]}")  # fmt: skip
 
     def state_dict(self) -> dict[str, Any]:
         return {**super().state_dict(), "policy": self.policy.state_dict()}

@@ -118,6 +118,12 @@ class HPPOConfig(BaseModel):
     min_std: float = Field(
         0.01, gt=0, description="Floor of a Gaussian head's std (normalised space): exploration never collapses."
     )
+    max_std: float | None = Field(
+        1.0,
+        gt=0,
+        description="Cap of a Gaussian head's std (normalised space, where the bounds are -1 and 1); None: no cap. "
+        "Past it, samples pile up at both bounds while the greedy action, the mean, lies between them.",
+    )
     # runtime
     torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
 
@@ -131,6 +137,8 @@ class HPPOConfig(BaseModel):
             value = getattr(self, key)
             if value is not None and not all(0 <= f <= 1 for f in value):
                 raise ValueError(f"{key} {value} must be two fractions in [0, 1] (or None)")
+        if self.max_std is not None and self.max_std <= self.min_std:
+            raise ValueError(f"max_std {self.max_std} must be above min_std {self.min_std} (or None: no cap)")
         return self
 
     @property
@@ -166,8 +174,8 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     """The fields of a config saved with an agent or a run folder (every field of its time), read today: a
     saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter; one
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
-    the target."""
-    return {"state_std": False, "target_entropy": None, "entropy_ceiling": None, **fields}
+    the target, one without ``max_std`` with no cap on a Gaussian's std."""
+    return {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None, **fields}
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

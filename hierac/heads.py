@@ -96,11 +96,16 @@ class CategoricalHead(Head):
 
 
 def gaussian_terms(
-    mean: torch.Tensor, log_std: torch.Tensor, action: torch.Tensor, min_log_std: float, entropy: bool
+    mean: torch.Tensor,
+    log_std: torch.Tensor,
+    action: torch.Tensor,
+    log_std_range: tuple[float, float | None],
+    entropy: bool,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     """``(log_prob, entropy)`` of a diagonal Gaussian at ``action``, summed over the last dimension, with the
-    log-std floored at ``min_log_std`` (the floor: exploration never collapses)."""
-    log_std = log_std.clamp(min=min_log_std)
+    log-std clamped into ``log_std_range`` (its floor: exploration never collapses; its cap, if any: the
+    samples do not pile up at the bounds)."""
+    log_std = log_std.clamp(*log_std_range)
     z = (action - mean) / log_std.exp()
     log_prob = (-0.5 * z.pow(2) - log_std - _LOG_SQRT_2PI).sum(dim=-1)
     return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
@@ -109,11 +114,14 @@ def gaussian_terms(
 class GaussianHead(Head):
     """Diagonal Gaussian over ``size`` parameters in the normalised [-1, 1] space. Its log-std is a learned
     vector (state-independent), or with ``config.state_std`` a linear function of the state; either way it is
-    floored at ``log(config.min_std)``."""
+    clamped into ``[log(config.min_std), log(config.max_std)]``. The cap matters where both bounds pay (a turn
+    of +-180 degrees not marked periodic): a std growing past the range lands the samples on the bounds, which
+    wins as a sampled policy while the greedy action, the mean, lies between them."""
 
     def __init__(self, in_dim: int, size: int, config: HPPOConfig):
         super().__init__()
-        self.min_log_std, self.state_std = math.log(config.min_std), config.state_std
+        self.state_std = config.state_std
+        self.log_std_range = (math.log(config.min_std), None if config.max_std is None else math.log(config.max_std))
         self.mean = init_layer(nn.Linear(in_dim, size), 0.01)
         self.log_std: nn.Linear | nn.Parameter  # a Linear if state_std, else a Parameter
         if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
@@ -125,7 +133,7 @@ class GaussianHead(Head):
     def forward(self, x, mask, action, entropy=True):
         # (B, m) from the state's Linear, or the (m,) Parameter
         log_std = cast(nn.Linear, self.log_std)(x) if self.state_std else cast(torch.Tensor, self.log_std)
-        return gaussian_terms(self.mean(x), log_std, action, self.min_log_std, entropy)
+        return gaussian_terms(self.mean(x), log_std, action, self.log_std_range, entropy)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)
@@ -139,7 +147,7 @@ class GaussianHead(Head):
             if deterministic:
                 return mean
             raw = x @ s_weight + s_bias if self.state_std else log_std
-            return mean + np.exp(np.maximum(raw, self.min_log_std)) * rng.standard_normal(mean.shape, np.float32)
+            return mean + np.exp(np.clip(raw, *self.log_std_range)) * rng.standard_normal(mean.shape, np.float32)
 
         return sample
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 from typing import NamedTuple, cast
 
 import numpy as np
@@ -127,7 +128,7 @@ class HybridActorCritic(nn.Module):
         else:
             log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]
-        log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].min_log_std, entropy)
+        log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].log_std_range, entropy)
         return rows, group.positions[member], log_prob, ent
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
@@ -226,10 +227,15 @@ class Actor:
         self.position = {info.index: i for i, info in enumerate(self.layout.head_nodes)}  # node -> its head
 
     def __call__(
-        self, obs: np.ndarray, masks: np.ndarray | None, deterministic: bool, rng: np.random.Generator
+        self,
+        obs: np.ndarray,
+        masks: np.ndarray | None,
+        deterministic: bool | AbstractSet[str],
+        rng: np.random.Generator,
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(discrete (B, n_discrete) int64, continuous (B, n_continuous) float32)`` for normalised ``obs``:
-        a sample of every node (the mode if ``deterministic``), as :class:`hierac.spaces.Layout` orders them.
+        a sample of every node (the mode if ``deterministic``; a set of node names takes the mode at those
+        nodes and samples the others), as :class:`hierac.spaces.Layout` orders them.
 
         Every node on some state's executed path is sampled for every state (the heads run in parallel); a
         node on none is skipped where its head can draw its share of ``rng`` without sampling (its entries
@@ -255,8 +261,9 @@ class Actor:
                 continue
             position = self.position[info.index]
             idle = self.idlers[position]
+            mode = deterministic if isinstance(deterministic, bool) else info.name in deterministic
             if not live[info.index] and idle is not None:
-                idle(batch, deterministic, rng)
+                idle(batch, mode, rng)
                 continue
             sample = self.samplers[position]
             x = features
@@ -267,8 +274,8 @@ class Actor:
                 x = np.concatenate([features, one_hot], axis=-1)
             if info.kind == "discrete":
                 mask = None if masks is None else masks[:, layout.mask_slices[info.name]]
-                discrete[:, layout.column[info.index]] = sample(x, mask, deterministic, rng)
+                discrete[:, layout.column[info.index]] = sample(x, mask, mode, rng)
                 chosen[info.index] = np.bincount(discrete[:, layout.column[info.index]], minlength=info.size) > 0
             else:
-                continuous[:, layout.slices[info.index]] = sample(x, None, deterministic, rng)
+                continuous[:, layout.slices[info.index]] = sample(x, None, mode, rng)
         return discrete, continuous

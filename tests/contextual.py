@@ -131,6 +131,27 @@ class AimAtBearing(gym.Env):
         return obs, float(np.cos(error)), True, False, {"success": bool(np.cos(error) > np.cos(0.2))}
 
 
+class TurnAround(gym.Env):
+    """A relative turn in [-pi, pi] that should turn the agent round: reward -cos(angle), success within 0.3
+    rad of +-pi. One step per episode; the observation is noise. Both bounds are the same best turn, so a
+    Gaussian wide enough to land its samples on either wins as its sampled policy while its mean, the greedy
+    turn, lies between them (a full turn not marked periodic, where a periodic head has no bounds)."""
+
+    observation_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+    action_space = spaces.Box(-np.pi, np.pi, (1,), np.float32)
+    tree = {"name": "turn", "root": {"kind": "continuous", "params": {"angle": [-np.pi, np.pi]},
+                                     "not_periodic": ["angle"]}}  # fmt: skip
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._obs = self.np_random.uniform(-1.0, 1.0, 2).astype(np.float32)
+        return self._obs, {"success": False}
+
+    def step(self, action):
+        reward = -np.cos(np.clip(float(action[0]), -np.pi, np.pi))
+        return self._obs, float(reward), True, False, {"success": bool(reward > np.cos(0.3))}
+
+
 def aim_tree(periodic: bool) -> dict:
     """The tree of :class:`AimAtBearing`: one continuous root, its angle periodic or not."""
     root = {"kind": "continuous", "params": {"angle": [-np.pi, np.pi]}}

@@ -79,3 +79,26 @@ def test_act_and_act_batch_take_masks_in_the_same_form(deterministic):
         assert agent.act(row, {"action_masks": {root: mask}}, deterministic)[0] == mask.argmax()
     with pytest.raises(ValueError, match="masks out every option"):
         agent.act_batch(obs, {"action_masks": {root: np.zeros((4, 2), bool)}})
+
+
+def test_a_set_of_nodes_takes_the_mode_there_and_samples_the_rest():
+    agent = hierac.Agent(hierac.load_tree(contextual.TWO_LEVEL_TREE), 3, HPPOConfig(), codec="concat")
+    obs = np.random.default_rng(0).uniform(-1, 1, (200, 3)).astype(np.float32)
+    root = agent.tree.root.name
+    greedy = agent.act_batch(obs, None, True)
+    root_only = agent.act_batch(obs, None, {root})
+    np.testing.assert_array_equal(root_only[0], greedy[0])  # the option: the mode
+    assert np.abs(root_only[1] - greedy[1]).min(axis=0).max() > 0  # the parameters: samples
+    leaves = agent.act_batch(obs, None, {"a", "b"})
+    assert (leaves[0] != greedy[0]).any()  # an untrained root is near uniform: samples differ from the mode
+    chose_b = leaves[0][:, 0] == 1
+    np.testing.assert_allclose(leaves[1][chose_b, 1:], agent.act_batch(obs[chose_b], None, True)[1][:, 1:], 1e-5, 1e-7)
+    for modes, whole in [({root, "a", "b"}, True), (set(), False)]:  # every node, or none: the whole policy
+        assert agent.evaluate(contextual.TwoLevelConcat, episodes=6, seed=3, deterministic=modes) == agent.evaluate(
+            contextual.TwoLevelConcat, episodes=6, seed=3, deterministic=whole
+        )
+    with pytest.raises(ValueError, match=r"names node\(s\) \['c'\] that 'two_level' does not have"):
+        agent.evaluate(contextual.TwoLevelConcat, episodes=2, deterministic={root, "c"})
+    baseline = PDQNAgent(agent.tree, 3, PDQNAgent.config_cls(), codec="concat")
+    with pytest.raises(TypeError, match="pdqn acts greedily or not as a whole"):
+        baseline.evaluate(contextual.TwoLevelConcat, episodes=2, deterministic={root})

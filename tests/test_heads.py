@@ -95,16 +95,41 @@ def test_a_periodic_angle_is_learned_where_a_gaussian_one_meets_its_seam():
         assert greedy_success(periodic=False) < 0.75  # 0.54 here: far below the von Mises head's
 
 
-def test_the_gaussian_std_has_a_floor_in_the_loss_and_in_the_sampler():
+def test_the_std_cap_keeps_the_greedy_turn_on_a_bound_where_the_samples_pay():
+    def success(max_std):
+        agent = hierac.train(contextual.TurnAround.tree, contextual.TurnAround, total_steps=20_000, seed=0,
+                             config={"max_std": max_std}, verbose=0)  # fmt: skip
+        return [agent.evaluate(contextual.TurnAround, episodes=300, seed=1, deterministic=d)["success_rate"]
+                for d in (True, False)]  # fmt: skip
+
+    greedy, sampled = success(max_std=None)
+    assert sampled > 0.9 and greedy < 0.5  # 0.99 and 0.34 here: the std grew until the samples sit on the bounds
+    greedy, sampled = success(max_std=1.0)
+    assert greedy > 0.8  # 0.91 here: capped, the mean had to go to a bound
+
+
+@pytest.mark.parametrize(("raw_log_std", "std"), [(-20.0, 0.05), (3.0, 0.8)])
+def test_the_gaussian_std_has_a_floor_and_a_cap_in_the_loss_and_in_the_sampler(raw_log_std, std):
     tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
         "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
-    head = ContinuousHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0, min_std=0.05))
-    with torch.no_grad():
-        head.gaussian.log_std.bias.fill_(-20.0)  # far below the floor, as a sharpening entropy penalty could push it
-    _, entropy = head(torch.zeros(3, 4), None, torch.zeros(3, 1))
-    torch.testing.assert_close(entropy, torch.full((3,), 0.5 + 0.5 * math.log(2 * math.pi) + math.log(0.05)))
+    head = ContinuousHead(tree.nodes[1], 4, HPPOConfig(init_log_std=-1.0, min_std=0.05, max_std=0.8))
+    with torch.no_grad():  # far below the floor (a sharpening entropy penalty) or above the cap (an entropy bonus)
+        head.gaussian.log_std.bias.fill_(raw_log_std)
+    log_prob, entropy = head(torch.zeros(3, 4), None, torch.full((3, 1), 0.3))
+    torch.testing.assert_close(entropy, torch.full((3,), 0.5 + 0.5 * math.log(2 * math.pi) + math.log(std)))
+    torch.testing.assert_close(log_prob, torch.distributions.Normal(0.0, std).log_prob(torch.full((3,), 0.3)))
     samples = head.sampler()(np.zeros((20_000, 4), np.float32), None, False, np.random.default_rng(0))
-    assert abs(samples.std() - 0.05) < 0.002
+    assert abs(samples.std() - std) < 0.04 * std
+
+
+def test_a_gaussian_std_without_a_cap_follows_the_network():
+    tree = load_tree({"name": "t", "root": {"kind": "discrete", "options": {
+        "a": {"kind": "continuous", "params": {"power": [0, 1]}}}}})  # fmt: skip
+    head = ContinuousHead(tree.nodes[1], 4, HPPOConfig(max_std=None))
+    with torch.no_grad():
+        head.gaussian.log_std.bias.fill_(1.0)
+    _, entropy = head(torch.zeros(3, 4), None, torch.zeros(3, 1))
+    torch.testing.assert_close(entropy, torch.full((3,), 1.5 + 0.5 * math.log(2 * math.pi)))
 
 
 def test_a_state_dependent_std_follows_the_state_in_the_loss_and_in_the_sampler():
