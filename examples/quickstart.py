@@ -9,11 +9,11 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured with the README's first command from a fresh clone at commit 34597a2 (seed 0, a 2-core machine,
-another training run beside it): 1M env steps in 262 s, then 55.8% greedy success over 500 episodes, where
-the policy sampled as it trained wins 97.0%: on this seed the greedy policy stalls, choosing a move to the end
-of the episode (`results/tuning.md`, "The greedy gap of the main job"). Runs on other machines, or with other
-BLAS threads, differ in the last bits of their floats, and so in their figures.
+Measured (seed 0, a 2-core machine, two training runs beside it): 1M env steps in 318 s, then 97.0% greedy
+success over 500 episodes; the policy sampled as it trained wins 98.2%. Without the cap on the Gaussian std
+(``--set '{"max_std": null}'``) the same seed wins 55.8% greedy, 97.0% sampled (`results/tuning.md`, "The
+greedy gap of the main job"). Runs on other machines, or with other BLAS threads, differ in the last bits of
+their floats, and so in their figures.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """

@@ -130,6 +130,14 @@ class GaussianHead(Head):
         else:
             self.log_std = nn.Parameter(torch.full((size,), float(config.init_log_std)))
 
+    def cap_(self) -> None:
+        """Puts a state-independent log-std that an optimiser step took past the cap back on it: the clamp
+        passes no gradient past the cap, so a parameter left there could never come back down. (A layer's
+        log-std is clamped per state, and the states below the cap still move its weights.)"""
+        if not self.state_std and self.log_std_range[1] is not None:
+            with torch.no_grad():
+                cast(torch.Tensor, self.log_std).clamp_(max=self.log_std_range[1])
+
     def forward(self, x, mask, action, entropy=True):
         # (B, m) from the state's Linear, or the (m,) Parameter
         log_std = cast(nn.Linear, self.log_std)(x) if self.state_std else cast(torch.Tensor, self.log_std)

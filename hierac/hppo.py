@@ -228,6 +228,7 @@ def update(
             loss.backward()
             clip_grad_norm(params, config.max_grad_norm)
             optimizer.step()
+            policy.cap_std_()
             for key, value in diag.items():
                 sums[key] = sums.get(key, 0) + value
             n_updates += 1

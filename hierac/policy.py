@@ -70,6 +70,12 @@ class HybridActorCritic(nn.Module):
         self.critic_out = init_layer(nn.Linear(critic_dim, 1), 1.0)
         self.groups = self._wide_groups()
         self.grouped = {position for group in self.groups for position in group.positions.tolist()}
+        self.gaussians = [module for module in self.heads.modules() if isinstance(module, GaussianHead)]
+
+    def cap_std_(self) -> None:
+        """After an optimiser step: every Gaussian head's state-independent log-std back under its cap."""
+        for head in self.gaussians:
+            head.cap_()
 
     def _wide_groups(self) -> list[_Group]:
         """The children of one discrete node whose heads are Gaussians of one size on one input, where there are

@@ -55,8 +55,8 @@ class Task:
 
 
 # H-PPO settings per task (the rest: HPPOConfig defaults); what was tried, with figures: results/tuning.md
-# the Gaussian std and the entropy pull of the defaults these settings were tuned and measured with
-TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None}
+# the Gaussian std (no cap) and the entropy pull of the defaults these settings were tuned and measured with
+TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None, "max_std": None}
 MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"action": 0.01, "accelerate": 0.02, "turn": 0.02},
                "anneal_ent": True, "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02},
                "hidden_sizes": (128, 128), **TUNED_WITH}  # fmt: skip

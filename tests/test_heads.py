@@ -11,6 +11,7 @@ import torch
 import hierac
 from hierac.config import HPPOConfig
 from hierac.heads import ContinuousHead
+from hierac.synthetic import TREES as SYNTHETIC_TREES
 from hierac.tree import SeamWarning, load_tree
 
 
@@ -146,3 +147,12 @@ def test_a_state_dependent_std_follows_the_state_in_the_loss_and_in_the_sampler(
     torch.testing.assert_close(entropy, reference.entropy())
     samples = head.sampler()(np.repeat(x.numpy(), 20_000, axis=0), None, False, np.random.default_rng(0))
     assert abs(samples[:20_000].std() - math.exp(-0.7)) < 0.01 and abs(samples[20_000:].std() - math.exp(-1.7)) < 0.005
+
+
+def test_a_state_independent_log_std_past_the_cap_comes_back_under_it():
+    # started above the cap: the clamp passes it no gradient, so only the step after each update brings it back
+    config = {"state_std": False, "init_log_std": 0.0, "max_std": 0.5, "learning_rate": 1e-3}
+    agent = hierac.train(SYNTHETIC_TREES["aim"], "hierac_synthetic/Aim-v0", total_steps=20_000, seed=0,
+                         config=config, verbose=0)  # fmt: skip
+    log_std = agent.policy.heads["aim"].gaussian.log_std
+    assert float(log_std.detach().max()) < math.log(0.5) - 0.1  # -0.88 here; left past the cap it stays at 0

@@ -11,7 +11,6 @@ TREES = Path(__file__).resolve().parent.parent / "action_trees"
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="seed 0's greedy policy stalls where the sampled one wins (results/tuning.md)", strict=False)
 def test_hppo_learns_the_three_level_football_task():
     """examples/quickstart.py's run, HPPOConfig() (its docstring gives the success rates seen)."""
     tree = hierac.load_tree(TREES / "football_3level.yaml")
