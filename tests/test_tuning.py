@@ -39,10 +39,12 @@ def test_tune_writes_the_study_and_best_yaml_and_resumes(tmp_path, capsys):
 
 
 def test_failing_trials_are_recorded_with_their_error_and_the_study_goes_on(tmp_path):
-    # 1000 minibatches of a 512-transition batch: the config refuses; a log-std of 1000: the loss is not finite
+    # 1000 minibatches of a 512-transition batch: the config refuses; a log-std of 1000 with no cap on the std:
+    # the loss is not finite
     default = HPPOConfig().init_log_std  # the base config's values are choices, so trial 0 is that config
     space = {"n_minibatches": {"choices": [4, 1000]}, "init_log_std": {"choices": [default, 1000.0]}}
-    tune(*MOVING, trials=4, out=tmp_path, space=space, seed=1, **TINY)  # seed 1: the sampler picks each kind
+    uncapped = {**TINY, "config": {**TINY["config"], "max_std": None}}
+    tune(*MOVING, trials=4, out=tmp_path, space=space, seed=1, **uncapped)  # seed 1: the sampler picks each kind
     study = load_study(tmp_path)
     assert len(study.trials) == 4
     kinds = [(t.params["n_minibatches"], t.params["init_log_std"]) for t in study.trials]
