@@ -9,8 +9,9 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
 Gaussian) then plays 500 episodes.
 
-Measured (seed 0, a 2-core machine, two training runs beside it): 1M env steps in 318 s, then 97.0% greedy
-success over 500 episodes; the policy sampled as it trained wins 98.2%. Without the cap on the Gaussian std
+Measured with the README's first command from a fresh clone at commit 79f3b1b (seed 0, a 2-core machine, the
+tests beside it): 1M env steps in 256 s, then 96.6% greedy success over 500 episodes; the policy sampled as it
+trained wins 99.0%. Without the cap on the Gaussian std
 (``--set '{"max_std": null}'``) the same seed wins 55.8% greedy, 97.0% sampled (`results/tuning.md`, "The
 greedy gap of the main job"). Runs on other machines, or with other BLAS threads, differ in the last bits of
 their floats, and so in their figures.
