@@ -28,6 +28,7 @@ import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the bundled tasks)
 from hierac import Agent, load_agent
+from hierac.observations import batch_of_one
 
 
 def main() -> None:
@@ -64,7 +65,7 @@ def main() -> None:
         if info.get("success"):
             continue
         failures += 1
-        discrete, _ = agent.act_batch(*repeated((obs, info), args.samples), deterministic=False)
+        discrete, _ = agent.act_batch(*batch_of_one((obs, info), args.samples), deterministic=False)
         freq = np.bincount(discrete[:, 0], minlength=len(names)) / args.samples
         last = options[-args.stall :]
         stalled = len(options) >= args.stall and len(set(last)) == 1
@@ -89,16 +90,6 @@ def by_node(agent: Agent, env_id: str, episodes: int, seed: int) -> None:
         print(f"{name:<36} success {stats['success_rate']:.3f}  mean return {stats['mean_return']:.3f}")
 
 
-def repeated(value, n: int):
-    """One observation (or info) as a batch of ``n`` copies: arrays get a leading axis, dicts and tuples recurse
-    (so the sampled actions at a final observation see its masks)."""
-    if isinstance(value, dict):
-        return {key: repeated(v, n) for key, v in value.items()}
-    if isinstance(value, tuple):
-        return tuple(repeated(v, n) for v in value)
-    return np.repeat(np.asarray(value)[None], n, 0)
-
-
 class Spread:
     """Greedy against sampled values of the root options' continuous children, at the greedy steps, in the
     policy's normalised space (the bounds are -1 and 1; a value past one acts as the bound)."""
@@ -109,7 +100,7 @@ class Spread:
         self.rows: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
 
     def add(self, obs: np.ndarray, info: dict) -> None:
-        batch = repeated((obs, info), 1)
+        batch = batch_of_one((obs, info))  # its info: the masks
         greedy_d, greedy_c = self.agent.act_batch(*batch)
         sampled_d, sampled_c = self.agent.act_batch(*batch, deterministic=False)
         child = self.children[int(greedy_d[0, 0])]

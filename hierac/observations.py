@@ -114,10 +114,12 @@ def _at(obs: Any, path: list[Any]) -> Any:
     return obs
 
 
-def batch_of_one(value: Any) -> Any:
-    """One observation (or info dict) as a batch of one: arrays get a leading axis, dicts and tuples recurse."""
+def batch_of_one(value: Any, copies: int = 1) -> Any:
+    """One observation (or info dict) as a batch of it, ``copies`` rows of the same: arrays get a leading axis,
+    dicts and tuples recurse."""
     if isinstance(value, dict):
-        return {key: batch_of_one(v) for key, v in value.items()}
+        return {key: batch_of_one(v, copies) for key, v in value.items()}
     if isinstance(value, tuple):
-        return tuple(batch_of_one(v) for v in value)
-    return np.asarray(value)[None]
+        return tuple(batch_of_one(v, copies) for v in value)
+    row = np.asarray(value)[None]
+    return row if copies == 1 else np.repeat(row, copies, 0)

@@ -42,6 +42,7 @@ def test_nested_spaces_batched_and_single_agree_and_the_mask_is_no_input():
     single = np.concatenate([encoder(s, batched=False) for s in samples])
     np.testing.assert_array_equal(encoder(batch), single)
     np.testing.assert_array_equal(encoder(batch_of_one(samples[0])), single[:1])
+    np.testing.assert_array_equal(encoder(batch_of_one(samples[0], copies=4)), np.repeat(single[:1], 4, 0))
 
 
 @pytest.mark.parametrize("bad", [spaces.Text(4), spaces.Sequence(spaces.Discrete(2)), spaces.Graph(STATE, None)])
