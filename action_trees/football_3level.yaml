@@ -7,12 +7,12 @@ root:
     move:
       kind: discrete
       options:
-        dash: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, not_periodic: [direction]}
-        turn: {kind: continuous, params: {direction: [-180.0, 180.0]}, not_periodic: [direction]}
+        dash: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, periodic: [direction]}
+        turn: {kind: continuous, params: {direction: [-180.0, 180.0]}, periodic: [direction]}
     ball:
       kind: discrete
       options:
-        kick: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, not_periodic: [direction]}
+        kick: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, periodic: [direction]}
         shoot:
           kind: discrete
           options: {left: null, centre: null, right: null}

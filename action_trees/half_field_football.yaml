@@ -4,6 +4,6 @@ root:
   kind: discrete
   name: action
   options:
-    dash: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, not_periodic: [direction]}
-    turn: {kind: continuous, params: {direction: [-180.0, 180.0]}, not_periodic: [direction]}
-    kick: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, not_periodic: [direction]}
+    dash: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, periodic: [direction]}
+    turn: {kind: continuous, params: {direction: [-180.0, 180.0]}, periodic: [direction]}
+    kick: {kind: continuous, params: {power: [0.0, 100.0], direction: [-180.0, 180.0]}, periodic: [direction]}

@@ -6,15 +6,15 @@ Football3Level-v0: one player on half a pitch with no goalie must get to the bal
 (dash(power, direction) or turn(direction)) or playing the ball (kick(power, direction) or shoot at the left,
 centre or right of the goal mouth); the env masks the ball branch while the ball is not kickable. The tree is
 action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: nothing here is tuned for the
-task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mean of every
-Gaussian) then plays 500 episodes.
+task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mode of every
+parameter's distribution) then plays 500 episodes.
 
-Measured with the README's first command from a fresh clone at commit 79f3b1b (seed 0, a 2-core machine, the
-tests beside it): 1M env steps in 256 s, then 96.6% greedy success over 500 episodes; the policy sampled as it
-trained wins 99.0%. Without the cap on the Gaussian std
-(``--set '{"max_std": null}'``) the same seed wins 55.8% greedy, 97.0% sampled (`results/tuning.md`, "The
-greedy gap of the main job"). Runs on other machines, or with other BLAS threads, differ in the last bits of
-their floats, and so in their figures.
+Measured with the README's first command from a fresh clone (seed 0, a 2-core machine, the tests beside it):
+1M env steps in 329 s, then 99.8% greedy success over 500 episodes; the policy sampled as it trained wins
+99.2%. The tree's directions are periodic (von Mises heads); with them Gaussians, as the tree was up to commit
+4cf8f72, the same seed won 96.6% greedy, and 55.8% without the cap on the Gaussian std as well
+(`results/tuning.md`, "The greedy gap of the main job"). Runs on other machines, or with other BLAS threads,
+differ in the last bits of their floats, and so in their figures.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """

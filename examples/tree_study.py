@@ -33,18 +33,20 @@ import numpy as np
 
 from hierac.cells import add_arguments, load_results, options, run_cells
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, TUNED_WITH, Task, first_reach, table_cell
+from hierac.table import FOOTBALL_HPPO, TUNED_WITH, Task, first_reach, gaussian_angles, table_cell
 
 ROOT = Path(__file__).resolve().parent.parent
-# Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md). Moving: lr 1e-3 and a bonus on
-# the Gaussian heads, without the table's larger networks and schedules; its cells stop at the paper's 90.45%.
+# Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md), with the Gaussian directions it
+# was chosen with (hierac.table.gaussian_angles). Moving: lr 1e-3 and a bonus on the Gaussian heads, without the
+# table's larger networks and schedules; its cells stop at the paper's 90.45%.
 FOOTBALL = FOOTBALL_HPPO
 MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, **TUNED_WITH}
 
 RUNS = {
-    "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000, FOOTBALL),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football.yaml", 1_000_000, FOOTBALL),
-    "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", "football_3level.yaml", 1_000_000,
+    "football_3level": Task("hierac_envs/Football3Level-v0", football_3level.FOOTBALL_TREE, 1_000_000, FOOTBALL),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", gaussian_angles("half_field_football"), 1_000_000,
+                                FOOTBALL),
+    "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", football_3level.FOOTBALL_TREE, 1_000_000,
                                      {**FOOTBALL, "use_action_masks": False}),
     "football_3level_conditioned": football_3level.TASK,  # the example's settings: conditioning: parent
     "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, stop_at_success=0.9045),

@@ -67,6 +67,22 @@ HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # wit
 # transition is replayed about once on average.
 BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
+
+def gaussian_angles(tree: str | dict[str, Any]) -> dict[str, Any]:
+    """``tree`` (as :func:`load_tree` takes it) with every periodic parameter a Gaussian (``not_periodic``): the
+    tuned settings were found on football trees whose directions were Gaussians, and their cells keep those."""
+    data = load_tree(tree).to_dict()
+    nodes = [data["root"]]
+    while nodes:
+        node = nodes.pop()
+        if node is None:
+            continue
+        if "periodic" in node:
+            node["not_periodic"] = node.pop("periodic")
+        nodes.extend((node.get("options") or node.get("children") or {}).values())
+    return data
+
+
 TASKS: dict[str, Task] = {
     "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000,  # HPPOConfig()
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
@@ -74,8 +90,8 @@ TASKS: dict[str, Task] = {
                    paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack", 1_000_000, CHASE_HPPO,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football", 3_000_000,
-                                HALF_FIELD_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", gaussian_angles("half_field_football"),
+                                3_000_000, HALF_FIELD_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
 EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"

@@ -6,7 +6,8 @@ import signal
 
 from processes import alive, has_loaded, needs_proc, spawned_workers, start_driver, wait_for
 
-from hierac import table
+from hierac import suite, table
+from hierac.tree import load_tree
 
 
 def test_quick_pipeline_writes_cells_table_and_plots_and_resumes(tmp_path, capsys):
@@ -41,3 +42,24 @@ def test_a_killed_table_run_leaves_no_worker_running(tmp_path):
     finally:
         driver.kill()
         driver.communicate()
+
+
+def test_gaussian_angles_keeps_every_periodic_parameter_a_gaussian_at_any_depth():
+    tree = table.gaussian_angles("football_3level")
+    shipped = load_tree("football_3level")
+    assert [n.path for n in load_tree(tree).nodes] == [n.path for n in shipped.nodes]
+    angles = [(n.path, n.node.periodic, n.node.not_periodic) for n in load_tree(tree).nodes if n.kind == "continuous"]
+    assert angles == [(path, (), ("direction",)) for path in
+                      ("root.options.move.options.dash", "root.options.move.options.turn",
+                       "root.options.ball.options.kick")]  # fmt: skip
+    assert all(n.node.periodic == ("direction",) for n in shipped.nodes if n.kind == "continuous")
+    product = {"name": "car", "root": {"kind": "product", "children": {
+        "steer": {"kind": "continuous", "params": {"angle": [-180.0, 180.0]}, "periodic": ["angle"]},
+        "gear": {"kind": "discrete", "options": {"low": None, "high": None}}}}}  # fmt: skip
+    assert load_tree(table.gaussian_angles(product)).nodes[1].node.not_periodic == ("angle",)
+
+
+def test_the_table_trains_the_tuned_trees_and_the_suite_the_shipped_ones():
+    hff = table.TASKS["half_field_football"].load_tree()
+    assert all(n.node.not_periodic == ("direction",) for n in hff.nodes if n.kind == "continuous")
+    assert suite.SUITE["half_field_football"].load_tree() == load_tree("half_field_football")
