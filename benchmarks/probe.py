@@ -4,13 +4,12 @@ curve and success.
     python benchmarks/probe.py moving --seed 2 --set '{"n_envs": 16}'
     python benchmarks/probe.py chase_attack --set '{"anneal_ent": true}' --steps 500000
     python benchmarks/probe.py moving --seed 5 --takeoff 0.5 900000   # does it take off, and when?
-    python benchmarks/probe.py moving --defaults --set '{"hidden_sizes": [128, 128]}'   # over HPPOConfig()
+    python benchmarks/probe.py goal --set '{"hidden_sizes": [64, 64]}'
 
-Trains like ``hierac.table``'s H-PPO cell (the task's tree, budget and settings from ``hierac.table.TASKS``,
-or from ``benchmarks/literature.py``'s tasks, which run ``HPPOConfig()``; the ``--set`` fields on top; with
-``--defaults``, ``HPPOConfig()`` instead of the task's settings), then prints the training success rate,
-each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) and every other node's entropy
-(``entropy/<node>``) at 9 evenly spaced points,
+Trains like ``hierac.table``'s H-PPO cell (the task's tree and budget from ``hierac.table.TASKS`` or from
+``benchmarks/literature.py``'s tasks, ``HPPOConfig()`` with the ``--set`` fields on top), then prints the
+training success rate, each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) and
+every other node's entropy (``entropy/<node>``) at 9 evenly spaced points,
 and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as
 the table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the
 training success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped
@@ -35,8 +34,7 @@ def main() -> None:
     parser.add_argument("task", choices=list(TASKS))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, help="env steps (default: the task's budget)")
-    parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the task's, as JSON")
-    parser.add_argument("--defaults", action="store_true", help="start from HPPOConfig(), not the task's settings")
+    parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the defaults, as JSON")
     parser.add_argument("--episodes", type=int, default=300, help="evaluation episodes (default 300)")
     parser.add_argument("--save", help="save the trained agent to this file (load it with hierac.load_agent)")
     parser.add_argument("--takeoff", nargs=2, type=float, metavar=("RATE", "STEPS"),
@@ -49,7 +47,7 @@ def main() -> None:
         return not (metrics["success_rate"] >= rate or metrics["steps"] >= steps)
 
     start = time.perf_counter()
-    config = {**({} if args.defaults else task.hppo), **args.set}
+    config = {**task.hppo, **args.set}
     tree = task.load_tree()
     agent = train(tree, task.env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
                   verbose=0, on_update=takeoff if args.takeoff else None)  # fmt: skip

@@ -2,14 +2,13 @@
 
     python examples/train_half_field_football.py [--steps N --seed S --episodes E --out DIR]
 
-Half Field Football (pymunk): one player, no goalie, DASH, TURN and KICK to score. Settings and budget:
-hierac.table.TASKS["half_field_football"] (lr 1e-3, entropy bonus 0.01 on every head, annealed to 0, 3M env
-steps).
+Half Field Football (pymunk): one player, no goalie, DASH, TURN and KICK to score; the tree's directions are
+periodic (von Mises heads). ``HPPOConfig()`` and the budget of hierac.table.TASKS["half_field_football"]
+(3M env steps).
 
-Measured: this script trains exactly as hierac.table's H-PPO cells (results/table.md, which evaluate on
-other episode seeds): seeds 0 / 1 / 2 ended at 97.0 / 97.4 / 98.0% greedy and 94.6 / 97.2 / 97.0% stochastic
-success over 500 episodes (the paper's H-PPO: 95.39%), 25.5-26.0 min of training each, three at a time beside
-other runs on 2 cores.
+Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
+episode seeds): seeds 0 / 1 / 2 ended at 99.8 / 100.0 / 99.6% greedy and 99.6 / 97.0 / 98.6% sampled
+success over 500 episodes (the paper's H-PPO: 95.39%), 11.8-17.1 min of training each, two at a time.
 """
 
 from _common import train_and_evaluate

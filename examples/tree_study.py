@@ -27,28 +27,49 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
-import football_3level
 import numpy as np
 
 from hierac.cells import add_arguments, load_results, options, run_cells
 from hierac.plot import plot_groups
-from hierac.table import FOOTBALL_HPPO, TUNED_WITH, Task, first_reach, gaussian_angles, table_cell
+from hierac.table import Task, first_reach, table_cell
+from hierac.tree import load_tree
 
 ROOT = Path(__file__).resolve().parent.parent
-# Football: hierac.table's FOOTBALL_HPPO (how it was chosen: results/tuning.md), with the Gaussian directions it
-# was chosen with (hierac.table.gaussian_angles). Moving: lr 1e-3 and a bonus on the Gaussian heads, without the
-# table's larger networks and schedules; its cells stop at the paper's 90.45%.
-FOOTBALL = FOOTBALL_HPPO
+# The study's cells ran with settings tuned before HPPOConfig() learnt these tasks, and keep them so that they
+# reproduce (how they were chosen: results/tuning.md): the Gaussian std of those days (state-independent, from
+# log-std 0, no cap), no entropy pull, (64, 64) networks, lr 1e-3 and a small entropy bonus.
+TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None, "max_std": None,
+              "hidden_sizes": (64, 64)}  # fmt: skip
+FOOTBALL = {"learning_rate": 1e-3, "ent_coef": 0.001, **TUNED_WITH}
 MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, **TUNED_WITH}
 
+
+def gaussian_angles(tree: str | dict[str, Any]) -> dict[str, Any]:
+    """``tree`` (as :func:`load_tree` takes it) with every periodic parameter a Gaussian (``not_periodic``): the
+    football settings were found on trees whose directions were Gaussians, and the study's cells keep those."""
+    data = load_tree(tree).to_dict()
+    nodes = [data["root"]]
+    while nodes:
+        node = nodes.pop()
+        if node is None:
+            continue
+        if "periodic" in node:
+            node["not_periodic"] = node.pop("periodic")
+        nodes.extend((node.get("options") or node.get("children") or {}).values())
+    return data
+
+
+FOOTBALL_TREE = gaussian_angles("football_3level")
 RUNS = {
-    "football_3level": Task("hierac_envs/Football3Level-v0", football_3level.FOOTBALL_TREE, 1_000_000, FOOTBALL),
+    "football_3level": Task("hierac_envs/Football3Level-v0", FOOTBALL_TREE, 1_000_000, FOOTBALL),
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", gaussian_angles("half_field_football"), 1_000_000,
                                 FOOTBALL),
-    "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", football_3level.FOOTBALL_TREE, 1_000_000,
+    "football_3level_no_masks": Task("hierac_envs/Football3Level-v0", FOOTBALL_TREE, 1_000_000,
                                      {**FOOTBALL, "use_action_masks": False}),
-    "football_3level_conditioned": football_3level.TASK,  # the example's settings: conditioning: parent
+    "football_3level_conditioned": Task("hierac_envs/Football3Level-v0", FOOTBALL_TREE, 1_000_000, FOOTBALL,
+                                        conditioning="parent"),
     "moving": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, stop_at_success=0.9045),
     "moving_conditioned": Task("hierac_envs/Moving-v0", "moving.yaml", 1_500_000, MOVING, conditioning="parent",
                                stop_at_success=0.9045),

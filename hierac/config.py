@@ -103,7 +103,11 @@ class HPPOConfig(BaseModel):
     obs_clip: float = Field(10.0, gt=0, description="Clip of normalised observations.")
     norm_reward: bool = Field(False, description="Scale rewards by a running std of the discounted return.")
     # network
-    hidden_sizes: tuple[int, ...] = Field((64, 64), description="Shared actor encoder MLP sizes.")
+    hidden_sizes: tuple[int, ...] = Field(
+        (128, 128),
+        description="Shared actor encoder MLP sizes: with (64, 64) whether Moving takes off depends on the seed "
+        '(results/tuning.md, "Wider networks").',
+    )
     critic_hidden_sizes: tuple[int, ...] | None = Field(None, description="Critic trunk sizes; None: as hidden_sizes.")
     share_encoder: bool = Field(False, description="Critic on the actor's encoder instead of its own trunk.")
     activation: Literal["tanh", "relu"] = Field("tanh", description="Hidden activation.")

@@ -36,7 +36,7 @@ from hierac.table import Task, first_reach, run_cell
 
 SYNTHETIC_TARGET = 95.0  # % success a default should reach on each synthetic task
 SUITE: dict[str, Task] = {
-    # the bundled tree of that name: the table may train another variant of it (hierac.table.gaussian_angles)
+    # the table's tasks: the bundled tree of that name, the table's budget
     **{name: Task(t.env, name, t.steps, paper={"hppo": t.paper["hppo"]}) for name, t in TABLE_TASKS.items()},
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level", 1_000_000, paper={"hppo": 95.0}),
     "aim": Task("hierac_synthetic/Aim-v0", synthetic.TREES["aim"], 60_000, paper={"hppo": SYNTHETIC_TARGET}),

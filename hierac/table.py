@@ -54,44 +54,19 @@ class Task:
         return load_tree({**tree.to_dict(), "conditioning": self.conditioning})
 
 
-# H-PPO settings per task (the rest: HPPOConfig defaults); what was tried, with figures: results/tuning.md
-# the Gaussian std (no cap) and the entropy pull of the defaults these settings were tuned and measured with
-TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None, "max_std": None}
-MOVING_HPPO = {"learning_rate": 1e-3, "ent_coef": {"action": 0.01, "accelerate": 0.02, "turn": 0.02},
-               "anneal_ent": True, "ent_stop_frac": 0.5, "late_ent_coef": {"action": -0.02},
-               "hidden_sizes": (128, 128), **TUNED_WITH}  # fmt: skip
-CHASE_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.01, "anneal_ent": True, **TUNED_WITH}
-FOOTBALL_HPPO = {"learning_rate": 1e-3, "ent_coef": 0.001, **TUNED_WITH}  # Football3Level, the tree study
-HALF_FIELD_HPPO = {**FOOTBALL_HPPO, "ent_coef": 0.01, "anneal_ent": True}  # with 0.001 one seed in three never scored
 # Every baseline cell: 32 envs and one gradient step (of the paper's 32 transitions) per vector step, so each
 # transition is replayed about once on average.
 BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 
 
-def gaussian_angles(tree: str | dict[str, Any]) -> dict[str, Any]:
-    """``tree`` (as :func:`load_tree` takes it) with every periodic parameter a Gaussian (``not_periodic``): the
-    tuned settings were found on football trees whose directions were Gaussians, and their cells keep those."""
-    data = load_tree(tree).to_dict()
-    nodes = [data["root"]]
-    while nodes:
-        node = nodes.pop()
-        if node is None:
-            continue
-        if "periodic" in node:
-            node["not_periodic"] = node.pop("periodic")
-        nodes.extend((node.get("options") or node.get("children") or {}).values())
-    return data
-
-
-TASKS: dict[str, Task] = {
-    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000,  # HPPOConfig()
+TASKS: dict[str, Task] = {  # H-PPO trains HPPOConfig() on the bundled trees
+    "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving", 1_500_000, MOVING_HPPO,
-                   paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
-    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack", 1_000_000, CHASE_HPPO,
+    "moving": Task("hierac_envs/Moving-v0", "moving", 1_500_000, paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
+    "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack", 1_000_000,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
-    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", gaussian_angles("half_field_football"),
-                                3_000_000, HALF_FIELD_HPPO, paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
+    "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football", 3_000_000,
+                                paper={"hppo": 95.39, "pdqn": 76.31, "dqn": 0.00}),
 }  # fmt: skip
 
 EPILOG = "examples:\n  hierac table --quick\n  hierac table --tasks moving chase_attack --seeds 3 --jobs 2"

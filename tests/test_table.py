@@ -44,22 +44,7 @@ def test_a_killed_table_run_leaves_no_worker_running(tmp_path):
         driver.communicate()
 
 
-def test_gaussian_angles_keeps_every_periodic_parameter_a_gaussian_at_any_depth():
-    tree = table.gaussian_angles("football_3level")
-    shipped = load_tree("football_3level")
-    assert [n.path for n in load_tree(tree).nodes] == [n.path for n in shipped.nodes]
-    angles = [(n.path, n.node.periodic, n.node.not_periodic) for n in load_tree(tree).nodes if n.kind == "continuous"]
-    assert angles == [(path, (), ("direction",)) for path in
-                      ("root.options.move.options.dash", "root.options.move.options.turn",
-                       "root.options.ball.options.kick")]  # fmt: skip
-    assert all(n.node.periodic == ("direction",) for n in shipped.nodes if n.kind == "continuous")
-    product = {"name": "car", "root": {"kind": "product", "children": {
-        "steer": {"kind": "continuous", "params": {"angle": [-180.0, 180.0]}, "periodic": ["angle"]},
-        "gear": {"kind": "discrete", "options": {"low": None, "high": None}}}}}  # fmt: skip
-    assert load_tree(table.gaussian_angles(product)).nodes[1].node.not_periodic == ("angle",)
-
-
-def test_the_table_trains_the_tuned_trees_and_the_suite_the_shipped_ones():
-    hff = table.TASKS["half_field_football"].load_tree()
-    assert all(n.node.not_periodic == ("direction",) for n in hff.nodes if n.kind == "continuous")
-    assert suite.SUITE["half_field_football"].load_tree() == load_tree("half_field_football")
+def test_the_table_trains_the_defaults_on_the_shipped_trees_as_the_suite_does():
+    for name, task in table.TASKS.items():
+        assert task.hppo == {} and task.load_tree() == load_tree(name)
+        assert suite.SUITE[name].load_tree() == task.load_tree() and suite.SUITE[name].steps == task.steps
