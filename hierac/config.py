@@ -91,6 +91,13 @@ class HPPOConfig(BaseModel):
         description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the normalised entropy's distance "
         "to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
+    pull_measure: Literal["entropy", "least_option"] = Field(
+        "entropy",
+        description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
+        "'least_option', its least likely open option's probability times the number of open options (1 for "
+        "uniform, 0 when an option is never taken). A floor on the entropy can be met by mixing some options "
+        "while another is never tried; a floor on the least option keeps every option tried.",
+    )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."
     )

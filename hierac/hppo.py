@@ -7,7 +7,9 @@ path and divided by the batch size; in the two-level case these are the paper's 
 the last term pulls each discrete node d's mean normalised entropy ``h_d`` (its entropy over the log of the
 number of options open, so 1 is uniform for any number of options) toward the target of the schedule
 ``target_entropy``, or with ``entropy_ceiling`` into the band from that target (the floor ``lo``) to the
-ceiling ``hi``; without a ceiling ``lo = hi``. A fixed weight on the raw entropy means different things for
+ceiling ``hi``; without a ceiling ``lo = hi``. With ``pull_measure: least_option``, ``h_d`` is instead the mean
+of k times the least likely open option's probability (k options open; 1 for uniform too), so that a floor
+keeps every option tried rather than only the entropy up. A fixed weight on the raw entropy means different things for
 nodes of 2 and of 20 options and at different points of training; the target says how random each discrete
 choice should be. The defaults make it a stiff floor alone, from 0.8 down to 0 by half the run: every option
 is tried until the task takes off, and the policy is then free to sharpen into the greedy one an agent is
@@ -97,7 +99,8 @@ def hppo_loss(
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of normalised entropy the discrete nodes are pulled into (None: no pull)."""
-    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous)
+    least_option = config.pull_measure == "least_option"
+    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option)
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
     n = mb.valid.sum().clamp(min=1)
@@ -139,10 +142,13 @@ def hppo_loss(
     choosing = weight * (log_size > 0)
     n_choosing = choosing.sum(0)
     norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
+    measure = norm_entropy
+    if out.least_option is not None:
+        measure = (out.least_option * choosing).sum(0) / n_choosing.clamp(min=1)
     if band is not None:
         pulled = n_choosing > 0
         floor, ceiling = band
-        distance = (norm_entropy - ceiling).clamp(min=0) + (norm_entropy - floor).clamp(max=0)
+        distance = (measure - ceiling).clamp(min=0) + (measure - floor).clamp(max=0)
         loss = loss + config.entropy_pull / 2 * distance.pow(2)[pulled].sum()
 
     with torch.no_grad():
@@ -154,6 +160,7 @@ def hppo_loss(
             "loss": loss.detach(),
             "entropy": entropy.detach(),
             "norm_entropy": norm_entropy.detach(),  # 0 for continuous nodes
+            **({"least_option": measure.detach()} if least_option else {}),
             "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_heads,)
             "clipfrac": (deviation.abs() > eps).sum(0) / n_active,
             "ratio_max_dev": deviation.abs().max(),

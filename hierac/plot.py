@@ -249,8 +249,10 @@ def _save(fig: Figure, out_png: str | Path) -> Path:
 # action trees
 
 
-def _bounds(low: float, high: float) -> str:
-    return f"[{low:g}, {high:g}]"
+def _param(node: ContinuousNode, name: str) -> str:
+    """A parameter as ``name [low, high]``, with ``periodic`` where it is drawn from a von Mises head."""
+    low, high = node.params[name]
+    return f"{name} [{low:g}, {high:g}]" + (" periodic" if name in node.periodic else "")
 
 
 def _kind(info: NodeInfo) -> str:
@@ -286,7 +288,7 @@ def format_tree(tree: ActionTree | dict | str | Path) -> str:
 def _format_children(tree: ActionTree, info: NodeInfo, prefix: str, lines: list[str]) -> None:
     node = info.node
     if isinstance(node, ContinuousNode):
-        items: list[tuple[str, NodeInfo | None]] = [(f"{k} {_bounds(*b)}", None) for k, b in node.params.items()]
+        items: list[tuple[str, NodeInfo | None]] = [(_param(node, k), None) for k in node.params]
     elif isinstance(node, DiscreteNode) and node.is_leaf:
         items = [(key, None) for key in node.options]
     else:
@@ -312,7 +314,7 @@ def _node_label(tree: ActionTree, graph_node: str, data: dict[str, Any]) -> str:
     lines = [info.name, _kind(info).replace(", ", "\n")]
     node = info.node
     if isinstance(node, ContinuousNode):
-        lines += [f"{k} {_bounds(*b)}" for k, b in node.params.items()]
+        lines += [_param(node, k) for k in node.params]
     elif isinstance(node, DiscreteNode) and node.is_leaf:
         lines += textwrap.wrap(" | ".join(node.options), 24)
     return "\n".join(lines)

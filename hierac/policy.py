@@ -11,7 +11,7 @@ import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS, ContinuousHead, GaussianHead, Head, gaussian_terms
+from hierac.heads import HEADS, CategoricalHead, ContinuousHead, GaussianHead, Head, gaussian_terms
 from hierac.nn import MLP, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
@@ -26,6 +26,9 @@ class PolicyOutput(NamedTuple):
     entropy: torch.Tensor | None  # (B, n_heads); None when not asked for
     active: torch.Tensor  # (B, n_heads) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
+    # (B, n_heads): a discrete node's least open option's probability times the number open, 0 elsewhere; None
+    # when not asked for
+    least_option: torch.Tensor | None = None
 
 
 class _Group(NamedTuple):
@@ -149,6 +152,7 @@ class HybridActorCritic(nn.Module):
         discrete: torch.Tensor,
         continuous: torch.Tensor,
         entropy: bool = True,
+        least_option: bool = False,
     ) -> PolicyOutput:
         """Evaluate the given actions: every node's log-probability (and entropy), the executed path, V(s).
 
@@ -158,14 +162,16 @@ class HybridActorCritic(nn.Module):
             discrete: (B, n_discrete) int64, every discrete node's choice (the actor's output).
             continuous: (B, n_continuous) raw samples in the normalised space (the actor's output).
             entropy: compute the entropies (``PolicyOutput.entropy`` is None otherwise).
+            least_option: compute ``PolicyOutput.least_option`` (None otherwise).
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
         active = self.active(discrete)
         idle = (~active.any(0)).tolist()
         zeros = features.new_zeros(obs.shape[0])
-        log_probs, entropies = [], []
+        log_probs, entropies, least = [], [], []
         for column, info in enumerate(layout.head_nodes):
+            least.append(zeros)
             if idle[column] or column in self.grouped:  # on no row's path: its terms are weighted 0
                 log_probs.append(zeros)
                 entropies.append(zeros)
@@ -179,7 +185,10 @@ class HybridActorCritic(nn.Module):
                 action = discrete[:, layout.column[info.index]]
             else:
                 mask, action = None, continuous[:, layout.slices[info.index]]
-            log_prob, node_entropy = self.heads[info.name](x, mask, action, entropy)
+            head = self.heads[info.name]
+            log_prob, node_entropy = head(x, mask, action, entropy)
+            if least_option and isinstance(head, CategoricalHead):
+                least[-1] = head.least_option(x, mask)
             log_probs.append(log_prob)
             entropies.append(node_entropy)
         log_prob = torch.stack(log_probs, -1)
@@ -196,6 +205,7 @@ class HybridActorCritic(nn.Module):
             entropy=node_entropy,
             active=active,
             value=self.value(obs),
+            least_option=torch.stack(least, -1) if least_option else None,
         )
 
     def active(self, discrete: torch.Tensor) -> torch.Tensor:

@@ -92,7 +92,8 @@ root:
     tree = load_tree(text)
     assert [n.conditioned for n in tree.nodes] == [False, True, False]
     policy = hierac.HybridActorCritic(tree, 4)
-    assert policy.heads["a"].gaussian.mean.in_features == 64 + 2 and policy.heads["b"].logits.in_features == 64
+    width = hierac.HPPOConfig().hidden_sizes[-1]  # the encoding; a conditioned head also sees the parent's one-hot
+    assert policy.heads["a"].gaussian.mean.in_features == width + 2 and policy.heads["b"].logits.in_features == width
     space = tree.to_space()
     agent = hierac.train(tree, lambda: AnyActionEnv(space), total_steps=256, seed=0, verbose=0,
                          config=dict(n_envs=4, n_steps=32))  # fmt: skip

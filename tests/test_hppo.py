@@ -147,6 +147,47 @@ def test_the_pull_moves_discrete_entropies_toward_the_target():
     assert (sharpened[discrete] < free[discrete]).all(), (sharpened, free)
 
 
+def _pull_on_a_starved_option(**config):
+    """The gradient the pull adds to the root's logit of its third option, started near probability 0 with
+    the other two even, under a floor of 0.5 on every discrete node: the root's normalised entropy, about
+    0.63, is above it; its least option's share, about 0.0005, far below."""
+    trainer = _trainer(target_entropy=(0.5, 0.5), entropy_pull=50.0, **config)
+    root = trainer.policy.heads["action"]
+    with torch.no_grad():
+        root.logits.weight.zero_()
+        root.logits.bias.copy_(torch.tensor([4.0, 4.0, -4.0]))
+    batch = trainer.collect()
+    names = [info.name for info in trainer.policy.tree.head_nodes]
+    grads = []
+    for band in (hppo.entropy_band(trainer.config), None):
+        root.logits.bias.grad = None
+        loss, _ = hppo.hppo_loss(trainer.policy, batch, trainer.config, hppo.entropy_weights(trainer.config, names),
+                                 band)  # fmt: skip
+        loss.backward()
+        grads.append(root.logits.bias.grad.clone())
+    trainer.close()
+    return grads[0] - grads[1]
+
+
+def test_a_floor_on_the_least_option_lifts_an_option_that_an_entropy_floor_leaves_starved():
+    assert (_pull_on_a_starved_option() == 0).all()  # the entropy is above the floor: no pull
+    pull = _pull_on_a_starved_option(pull_measure="least_option")
+    assert pull[2] < 0, pull  # gradient descent raises the starved option's logit
+
+
+def test_least_option_is_one_for_uniform_and_counts_only_open_options():
+    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    head = policy.heads["action"]
+    with torch.no_grad():
+        head.logits.weight.zero_()
+        head.logits.bias.copy_(torch.tensor([0.0, 0.0, -20.0]))
+    x = torch.zeros(2, head.logits.in_features)
+    mask = torch.tensor([[True, True, True], [True, True, False]])
+    with torch.no_grad():
+        np.testing.assert_allclose(head.least_option(x, mask), [0.0, 1.0], atol=1e-6)  # the masked one: not counted
+        np.testing.assert_allclose(head.least_option(x, None), [0.0, 0.0], atol=1e-6)
+
+
 def test_open_log_sizes_count_the_options_a_mask_leaves():
     policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
     layout = policy.layout
@@ -254,7 +295,7 @@ def test_the_numpy_actor_samples_the_distributions_the_torch_policy_evaluates():
     On one state repeated, the sampled frequencies and moments match the torch distributions (per parent
     choice, as the children are conditioned on it), and the greedy action is their mode."""
     torch.manual_seed(0)
-    policy = HybridActorCritic(CONDITIONED_TREE, 3, HPPOConfig(init_log_std=-0.5))
+    policy = HybridActorCritic(CONDITIONED_TREE, 3, HPPOConfig(init_log_std=-0.5, hidden_sizes=(64, 64)))
     with torch.no_grad():  # away from uniform and zero-mean (root probabilities 0.23 / 0.77 here)
         for p in policy.parameters():
             p.add_(0.2 * torch.randn_like(p))
@@ -355,7 +396,8 @@ def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditi
             action = continuous[:, layout.slices[info.index]]
         log_prob, entropy = policy.heads[info.name](x, None, action)
         rows = out.active[:, position]
-        torch.testing.assert_close(out.log_prob[rows, position], log_prob[rows], rtol=1e-4, atol=1e-4)  # float32 sums
+        # float32 sums in another order over the (128-wide) encoding
+        torch.testing.assert_close(out.log_prob[rows, position], log_prob[rows], rtol=1e-3, atol=1e-3)
         torch.testing.assert_close(out.entropy[rows, position], entropy[rows])
     (out.log_prob * out.active).sum().backward()
     chosen = {f"o{i}" for i in discrete[:, 0].tolist() if i < 10}

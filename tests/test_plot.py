@@ -76,6 +76,7 @@ def test_format_tree_shows_kinds_and_bounds_of_the_three_level_tree():
     assert text.splitlines()[:3] == ["football_3level: 3 levels, 7 heads", "action: discrete", "├── move: discrete"]
     assert "│   ├── dash: continuous" in text
     assert "│   │   ├── power [0, 100]" in text
+    assert "│   │   └── direction [-180, 180] periodic" in text  # a von Mises head; power is a Gaussian
     assert "    └── shoot: discrete leaf" in text
     assert text.endswith("        └── right")
     assert "└── brake: no parameters" in format_tree(TREES / "moving.yaml")
