@@ -2,8 +2,10 @@
 
 Each env is built with ``gymnasium.make`` (so the registered TimeLimit, OrderEnforcing and
 PassiveEnvChecker wrappers are timed too) and stepped with random valid actions sampled before the clock
-starts; the resets at episode ends are inside the timed loop. An id whose module fails to import is
-skipped with the reason.
+starts; the resets at episode ends are inside the timed loop. Two rates are printed: per second of wall time,
+and per second of this process's CPU time, which other processes on a shared machine disturb far less; for
+the envs that simulate an action in frames (``info["frames"]``: Platform, Goal, Hard Goal), the mean frames per
+step. An id whose module fails to import is skipped with the reason.
 
 Run from the repository root::
 
@@ -37,23 +39,28 @@ ENV_IDS = (
 N_PRESAMPLED = 4096  # distinct actions, cycled through
 
 
-def steps_per_second(env_id: str, steps: int, seed: int) -> tuple[float, int]:
-    """Times ``steps`` env steps (resets included); returns (steps per second, episodes finished)."""
+def steps_per_second(env_id: str, steps: int, seed: int) -> tuple[float, float, int, float | None]:
+    """Times ``steps`` env steps (resets included).
+
+    Returns:
+        Steps per wall second, per CPU second, episodes finished, and mean ``info["frames"]`` (None without it).
+    """
     env = gym.make(env_id)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(N_PRESAMPLED)]
     env.reset(seed=seed)
-    episodes = 0
+    episodes = frames = 0
     step = env.step
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), time.process_time()
     for i in range(steps):
-        _, _, terminated, truncated, _ = step(actions[i % N_PRESAMPLED])
+        _, _, terminated, truncated, info = step(actions[i % N_PRESAMPLED])
+        frames += info.get("frames", 0)
         if terminated or truncated:
             env.reset()
             episodes += 1
-    elapsed = time.perf_counter() - start
+    elapsed, elapsed_cpu = time.perf_counter() - start, time.process_time() - start_cpu
     env.close()
-    return steps / elapsed, episodes
+    return steps / elapsed, steps / elapsed_cpu, episodes, (frames / steps if frames else None)
 
 
 def main() -> None:
@@ -64,14 +71,15 @@ def main() -> None:
     args = parser.parse_args()
 
     print(f"python {platform.python_version()}, gymnasium {gym.__version__}, {platform.machine()}")
-    print(f"{'env id':<36} {'steps/s':>10} {'episodes':>9}")
+    print(f"{'env id':<36} {'steps/s':>10} {'cpu steps/s':>12} {'episodes':>9} {'frames/step':>12}")
     for env_id in args.ids:
         try:
-            rate, episodes = steps_per_second(env_id, args.steps, args.seed)
+            rate, cpu_rate, episodes, frames = steps_per_second(env_id, args.steps, args.seed)
         except (ImportError, gym.error.Error) as error:  # a task still being written, or not installed
             print(f"{env_id:<36} {'skipped':>10}  ({type(error).__name__}: {error})")
             continue
-        print(f"{env_id:<36} {rate:>10,.0f} {episodes:>9}")
+        per_step = "–" if frames is None else f"{frames:.1f}"
+        print(f"{env_id:<36} {rate:>10,.0f} {cpu_rate:>12,.0f} {episodes:>9} {per_step:>12}")
     print("command: python " + " ".join(sys.argv))
 
 

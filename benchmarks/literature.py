@@ -7,7 +7,8 @@ Each cell (task, algorithm, seed) is the results table's (``hierac.table.table_c
 greedily over ``--episodes`` episodes), run by ``hierac.cells.run_cells`` (``--jobs``, ``--ray``) and written
 to ``<out>/cells/<task>/<algo>_seed<k>.json`` the moment it finishes; a rerun skips finished cells. Then
 ``<out>.md`` (``results/benchmarks.md``) is written from every finished cell, with the published figures
-beside them. H-PPO runs with the shipped defaults (``HPPOConfig()``).
+beside them, and ``<out>/<task>.png``: each task's training curves, one per algorithm. H-PPO runs with the
+shipped defaults (``HPPOConfig()``).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from hierac.cells import CellsFailed, add_arguments, load_results, options, run_cells
-from hierac.table import Task, describe, table_cell
+from hierac.table import Task, describe, table_cell, write_plots
 
 # Published end-of-training figures (success rate; Platform: episode return, at most 1), by source:
 # MP-DQN (Bester et al. 2019, parameters started at hand-set values with --initialise-params, 20,000 episodes);
@@ -110,7 +111,9 @@ def main() -> None:
         run_cells(cells, args.out, describe=describe, **options(args))
     except CellsFailed as error:  # the report still shows every cell that finished
         failed = error
-    print(write_report(load_results(args.out), args.out, "python " + " ".join(sys.argv)))
+    results = load_results(args.out)
+    report = write_report(results, args.out, "python " + " ".join(sys.argv))
+    print(f"wrote {report} and {len(write_plots(results, args.out))} plots in {args.out}")
     if failed is not None:
         raise SystemExit(str(failed))
 

@@ -5,6 +5,14 @@ behaviours, KICK-TO and SHOOT-GOAL. Constants and equations are gym-goal's (``gy
 ``goal_env.py``, ``util.py`` at commit 8e142be), from the RoboCup soccer server manual 7.07. Random numbers
 come from the env's ``np_random``, uniform doubles drawn in blocks and used in gym-goal's order, so that a
 seed gives gym-goal's trajectory when its generator is seeded alike.
+
+The frames of an action run in one loop over local floats (:meth:`GoalSim.play`): an action takes tens of
+frames of a few scalar operations each, and attribute look-ups and calls would cost more than those. Every
+expression keeps gym-goal's operations in gym-goal's order, so that the doubles are the same. Only the clips
+of the player's and the keeper's pushes (their ``accel_max`` and ``speed_max``, 1) are left out, since they
+never act: a push is at most 0.12 (the keeper's intercept) plus noise of at most a tenth of the speed, and
+the decay of 0.4 per frame (collisions only reverse velocities) keeps every velocity component below 0.09
+before a push and 0.23 after it.
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ MAX_TIME = 100  # gym-goal's max_time: the 100th step ends the episode without a
 GOAL_REWARD = 50.0
 START_EPSILON = 1e-12  # the ball starts this much inside the kickable distance (gym-goal's MACHINE_EPSILON)
 UNIFORM_BLOCK = 512  # uniform doubles drawn from np_random at a time
+FRAME_DRAWS = 7  # the most doubles a frame uses: the player's or the ball's push (3), the keeper's (3), the catch
 
 
 @dataclass(frozen=True)
@@ -46,29 +55,28 @@ class BodyConfig:
 
 PLAYER = BodyConfig(power_rate=0.006, size=0.9, rand=0.1, accel_max=1.0, speed_max=1.0, decay=0.4)
 BALL = BodyConfig(power_rate=0.027, size=0.4, rand=0.05, accel_max=2.7, speed_max=2.7, decay=0.94)
+# Derived constants, each computed as gym-goal computes it on every frame (so it is the same double)
+PLAYER_RAND, PLAYER_SPREAD = PLAYER.rand, PLAYER.rand - -PLAYER.rand  # a player's noise: uniform(-rand, rand)
+PLAYER_DECAY, BALL_DECAY = PLAYER.decay, BALL.decay
+BALL_LOSS = 1 - BALL.decay  # the share of its velocity the ball loses per frame (it rolls v / BALL_LOSS)
+DASH_RATE = 10.0 * PLAYER.power_rate  # the player's dash(10)
+INTERCEPT_RATE = 20.0 * PLAYER.power_rate  # the keeper's push towards a ball heading for the goal
+FOLLOW_RATE = 8.0 * PLAYER.power_rate  # the keeper's push towards where the ball will stop
+PLAYERS_TOUCH = PLAYER.size + PLAYER.size  # two bodies closer than the sum of their sizes collide
+PLAYER_BALL_TOUCH = PLAYER.size + BALL.size
+KEEPER_REACH = GOAL_HALF_WIDTH + CATCHABLE  # the keeper intercepts a ball heading within this of the centre
+NET_BACK = GOAL_LINE + GOAL_DEPTH
+HALF_PITCH_WIDTH = PITCH_WIDTH / 2
+ANGLE_CLOSE = math.pi / 8  # the player dashes when facing the ball within this, else turns to it
 
 
 class Body:
-    """Position, velocity and orientation of one entity, with its config."""
+    """Position, velocity and orientation of one entity."""
 
-    __slots__ = ("cfg", "x", "y", "vx", "vy", "o")
+    __slots__ = ("x", "y", "vx", "vy", "o")
 
-    def __init__(self, cfg: BodyConfig, x: float, y: float, o: float = 0.0) -> None:
-        self.cfg = cfg
+    def __init__(self, x: float, y: float, o: float = 0.0) -> None:
         self.x, self.y, self.vx, self.vy, self.o = x, y, 0.0, 0.0, o
-
-    def speed(self) -> float:
-        """The norm of the velocity."""
-        return math.sqrt(self.vx * self.vx + self.vy * self.vy)
-
-    def distance(self, other: Body) -> float:
-        """Euclidean distance between the centres."""
-        dx, dy = self.x - other.x, self.y - other.y
-        return math.sqrt(dx * dx + dy * dy)
-
-    def angle_to(self, x: float, y: float) -> float:
-        """Bearing of the point (x, y) from this body."""
-        return math.atan2(y - self.y, x - self.x)
 
 
 def bound(value: float, lower: float, upper: float) -> float:
@@ -85,157 +93,209 @@ def norm_angle(angle: float) -> float:
     return angle
 
 
-def angle_close(a: float, b: float) -> bool:
-    """Angles within pi/8 of each other."""
-    return abs(norm_angle(a - b)) < math.pi / 8
-
-
 class GoalSim:
     """One episode's entities and gym-goal's frame update; the env owns it and supplies the random numbers.
 
     Args:
-        uniform: Returns the next uniform double in [0, 1) of the env's generator.
+        draw_block: Returns the next ``UNIFORM_BLOCK`` uniform doubles in [0, 1) of the env's generator.
     """
 
-    def __init__(self, uniform: Callable[[], float]) -> None:
-        self._uniform = uniform
-        self.player = Body(PLAYER, 0.0, 0.0)
-        self.keeper = Body(PLAYER, 0.0, 0.0)
-        self.ball = Body(BALL, 0.0, 0.0)
+    def __init__(self, draw_block: Callable[[], list[float]]) -> None:
+        self._draw_block = draw_block
+        self._uniforms: list[float] = []  # drawn and not used yet, the next one last
+        self.player = Body(0.0, 0.0)
+        self.keeper = Body(0.0, 0.0)
+        self.ball = Body(0.0, 0.0)
+
+    def discard_uniforms(self) -> None:
+        """Forgets the doubles drawn and not used yet (they come from the env's previous generator)."""
+        self._uniforms.clear()
+
+    def _uniform(self) -> float:
+        """The next uniform double, drawing a block when none is left."""
+        uniforms = self._uniforms
+        if not uniforms:
+            uniforms.extend(reversed(self._draw_block()))  # in place: play holds the list's pop
+        return uniforms.pop()
 
     def reset(self) -> None:
         """gym-goal's reset: player on the left edge at a uniform y facing the goal, ball at its feet."""
-        y = self._rand(-PITCH_WIDTH / 2, PITCH_WIDTH / 2)
+        y = -HALF_PITCH_WIDTH + (HALF_PITCH_WIDTH - -HALF_PITCH_WIDTH) * self._uniform()  # Generator.uniform
         angle = math.atan2(0.0 - y, GOAL_LINE - 0.0)
-        self.player = Body(PLAYER, 0.0, y, angle)
+        self.player = Body(0.0, y, angle)
         reach = KICKABLE - START_EPSILON
-        self.ball = Body(BALL, 0.0 + reach * math.cos(angle), y + reach * math.sin(angle))
+        self.ball = Body(0.0 + reach * math.cos(angle), y + reach * math.sin(angle))
         kx, ky = keeper_target(self.ball.x, self.ball.y)
-        self.keeper = Body(PLAYER, kx, ky, math.atan2(self.ball.y - ky, self.ball.x - kx))
-
-    def _rand(self, low: float, high: float) -> float:
-        """numpy's Generator.uniform(low, high) from the next double."""
-        return low + (high - low) * self._uniform()
+        self.keeper = Body(kx, ky, math.atan2(self.ball.y - ky, self.ball.x - kx))
 
     def state(self) -> tuple[float, ...]:
         """gym-goal's 14 state features."""
         p, k, b = self.player, self.keeper, self.ball
         return (p.x, p.y, p.vx, p.vy, p.o, k.x, k.y, k.vx, k.vy, k.o, b.x, b.y, b.vx, b.vy)
 
-    def frame(self, kick_x: float, kick_y: float) -> tuple[float, bool]:
-        """One frame of gym-goal's ``_update`` with the player kicking (or going) to the ball towards a target.
-
-        Returns:
-            The frame's reward and whether the episode ends.
-        """
-        self._kick_to(kick_x, kick_y)
-        self._keeper_move()
-        for body in (self.player, self.keeper, self.ball):
-            body.x += body.vx
-            body.y += body.vy
-            body.vx *= body.cfg.decay
-            body.vy *= body.cfg.decay
-        bodies = (self.player, self.keeper, self.ball)
-        for i in range(3):
-            for j in range(i + 1, 3):
-                if bodies[i].distance(bodies[j]) < bodies[i].cfg.size + bodies[j].cfg.size:
-                    _decollide(bodies[i], bodies[j])
-        return self._terminal()
-
-    def kickable(self) -> bool:
-        """The player can kick the ball."""
-        return self.player.distance(self.ball) <= KICKABLE
-
     def goal_distance(self) -> float:
         """gym-goal's Ball.goal_distance: how far the ball is from the goal mouth (the loss reward's size)."""
-        x, y = self.ball.x, self.ball.y
-        if x < GOAL_LINE:
-            if y < -GOAL_HALF_WIDTH or y > GOAL_HALF_WIDTH:  # from the nearer post
-                dx, dy = x - GOAL_LINE, y - math.copysign(GOAL_HALF_WIDTH, y)
-                return math.sqrt(dx * dx + dy * dy)
-            return GOAL_LINE - x
-        if y < -GOAL_HALF_WIDTH:
-            return GOAL_HALF_WIDTH - y
-        if y > GOAL_HALF_WIDTH:
-            return y - GOAL_HALF_WIDTH
-        return 0.0
+        return goal_distance(self.ball.x, self.ball.y)
 
-    def in_net(self) -> bool:
-        """The ball is inside the net (a goal)."""
-        x, y = self.ball.x, self.ball.y
-        return GOAL_LINE <= x <= GOAL_LINE + GOAL_DEPTH and -GOAL_HALF_WIDTH <= y <= GOAL_HALF_WIDTH
+    def play(self, tx: float, ty: float, shot: bool) -> tuple[float, bool, int]:
+        """The frames of one action: gym-goal's ``_update`` with the player kicking (or going) to the ball.
 
-    def _terminal(self) -> tuple[float, bool]:
-        if self.in_net():
-            return GOAL_REWARD, True
-        # the catch draw comes first and happens on every frame without a goal, as in gym-goal's can_catch
-        caught = self._uniform() <= CATCH_PROBABILITY and self.keeper.distance(self.ball) < CATCHABLE
-        x, y = self.ball.x, self.ball.y
-        in_field = 0.0 <= x <= GOAL_LINE and -PITCH_WIDTH / 2 <= y <= PITCH_WIDTH / 2
-        if caught or not in_field:
-            return -self.goal_distance(), True
-        return 0.0, False
+        Each frame the player kicks the ball to stop at (tx, ty) (or turns to it or dashes towards it while
+        it is not kickable), the keeper moves, all bodies move and collide, and the end is checked. A shot
+        lasts until the episode ends, a kick-to also until the ball is kickable and slower than
+        ``KICK_TO_SLOW``.
 
-    def _accelerate(self, body: Body, power: float, theta: float) -> None:
-        """gym-goal's Entity.accelerate: a noisy push of ``power`` towards ``theta``, clipped."""
-        cfg = body.cfg
-        theta = (1 + self._rand(-cfg.rand, cfg.rand)) * theta
-        rmax = cfg.rand * body.speed()
-        noise_x = self._rand(-rmax, rmax)
-        noise_y = self._rand(-rmax, rmax)
-        rate = power * cfg.power_rate
-        ax = bound(rate * math.cos(theta) + noise_x, -cfg.accel_max, cfg.accel_max)
-        ay = bound(rate * math.sin(theta) + noise_y, -cfg.accel_max, cfg.accel_max)
-        body.vx = bound(body.vx + ax, -cfg.speed_max, cfg.speed_max)
-        body.vy = bound(body.vy + ay, -cfg.speed_max, cfg.speed_max)
+        Returns:
+            The last frame's reward, whether the episode ends and the number of frames.
+        """
+        sqrt, atan2, cos, sin = math.sqrt, math.atan2, math.cos, math.sin
+        p, k, b = self.player, self.keeper, self.ball
+        px, py, pvx, pvy, po = p.x, p.y, p.vx, p.vy, p.o
+        kx, ky, kvx, kvy, ko = k.x, k.y, k.vx, k.vy, k.o
+        bx, by, bvx, bvy = b.x, b.y, b.vx, b.vy
+        uniforms = self._uniforms
+        pop = uniforms.pop
+        dx, dy = px - bx, py - by
+        ball_distance = sqrt(dx * dx + dy * dy)  # the player's, for kickable
+        frames = 0
+        while True:
+            frames += 1
+            # straight off the list when it holds a frame's doubles, else one by one: np_random is drawn from
+            # only once the last double is used, so that its state depends on the doubles used alone
+            draw = pop if len(uniforms) >= FRAME_DRAWS else self._uniform
+            # gym-goal's Player.kick_to
+            theta = atan2(by - py, bx - px)  # the ball's bearing
+            if ball_distance > KICKABLE:
+                facing = po - theta
+                if abs(facing) < ANGLE_CLOSE or abs(norm_angle(facing)) < ANGLE_CLOSE:  # rarely a whole turn off
+                    # dash(10): Entity.accelerate, unclipped (see the module docstring)
+                    theta = (1 + (PLAYER_SPREAD * draw() - PLAYER_RAND)) * po
+                    rmax = PLAYER_RAND * sqrt(pvx * pvx + pvy * pvy)
+                    pvx += DASH_RATE * cos(theta) + ((rmax + rmax) * draw() - rmax)
+                    pvy += DASH_RATE * sin(theta) + ((rmax + rmax) * draw() - rmax)
+                else:
+                    po = po + norm_angle(theta - po) / (1 + INERTIA_MOMENT * sqrt(pvx * pvx + pvy * pvy))
+            else:  # kick the ball to stop at (tx, ty), with less effect off the heading and far from the player
+                ax = BALL_LOSS * (tx - px) - bvx
+                ay = BALL_LOSS * (ty - py) - bvy
+                kick_power = 1 - 0.25 * abs(norm_angle(theta - po)) / math.pi - 0.25 * ball_distance / KICKABLE
+                power = sqrt(ax * ax + ay * ay) / (kick_power * BALL.power_rate)
+                direction = atan2(ay, ax) - po  # kick_towards: relative to the body
+                power = bound(power, MIN_POWER, MAX_POWER) * kick_power
+                bvx, bvy = _accelerate(BALL, bvx, bvy, power * BALL.power_rate, po + direction, draw)
+            # gym-goal's Goalie.move: go to where the ball will stop, or intercept it if it heads for the goal
+            target_x = bx + bvx / BALL_LOSS
+            target_y = by + bvy / BALL_LOSS
+            rate = FOLLOW_RATE
+            if target_x > GOAL_LINE:
+                diff_x, diff_y = target_x - bx, target_y - by
+                grad = diff_y / diff_x if diff_x != 0.0 else 0.0
+                yint = by - grad * bx
+                goal_y = grad * PITCH_LENGTH / 2 + yint
+                if -KEEPER_REACH <= goal_y <= KEEPER_REACH and grad != 0.0:  # the point of its path nearest the keeper
+                    grad2 = -1 / grad
+                    yint2 = ky - grad2 * kx
+                    target_x = (yint2 - yint) / (grad - grad2)
+                    target_y = grad * target_x + yint
+                    rate = INTERCEPT_RATE
+            ko = atan2(target_y - ky, target_x - kx)
+            theta = (1 + (PLAYER_SPREAD * draw() - PLAYER_RAND)) * ko  # Entity.accelerate, unclipped
+            rmax = PLAYER_RAND * sqrt(kvx * kvx + kvy * kvy)
+            kvx += rate * cos(theta) + ((rmax + rmax) * draw() - rmax)
+            kvy += rate * sin(theta) + ((rmax + rmax) * draw() - rmax)
+            # every body moves and slows down
+            px += pvx
+            py += pvy
+            pvx *= PLAYER_DECAY
+            pvy *= PLAYER_DECAY
+            kx += kvx
+            ky += kvy
+            kvx *= PLAYER_DECAY
+            kvy *= PLAYER_DECAY
+            bx += bvx
+            by += bvy
+            bvx *= BALL_DECAY
+            bvy *= BALL_DECAY
+            # collisions, pair by pair in gym-goal's order (player-keeper, player-ball, keeper-ball): Entity.decollide
+            # pushes both apart and reverses both velocities; the distances are kept for the end and kickable
+            dx, dy = px - kx, py - ky
+            distance = sqrt(dx * dx + dy * dy)
+            if distance < PLAYERS_TOUCH:
+                px, py, kx, ky = _apart(px, py, kx, ky, (PLAYERS_TOUCH - distance) / 2)
+                pvx, pvy, kvx, kvy = -pvx, -pvy, -kvx, -kvy
+            dx, dy = px - bx, py - by
+            ball_distance = sqrt(dx * dx + dy * dy)
+            if ball_distance < PLAYER_BALL_TOUCH:
+                px, py, bx, by = _apart(px, py, bx, by, (PLAYER_BALL_TOUCH - ball_distance) / 2)
+                pvx, pvy, bvx, bvy = -pvx, -pvy, -bvx, -bvy
+                dx, dy = px - bx, py - by
+                ball_distance = sqrt(dx * dx + dy * dy)
+            dx, dy = kx - bx, ky - by
+            keeper_distance = sqrt(dx * dx + dy * dy)
+            if keeper_distance < PLAYER_BALL_TOUCH:
+                kx, ky, bx, by = _apart(kx, ky, bx, by, (PLAYER_BALL_TOUCH - keeper_distance) / 2)
+                kvx, kvy, bvx, bvy = -kvx, -kvy, -bvx, -bvy
+                dx, dy = kx - bx, ky - by
+                keeper_distance = sqrt(dx * dx + dy * dy)
+                dx, dy = px - bx, py - by
+                ball_distance = sqrt(dx * dx + dy * dy)
+            # the end: a goal, else (the catch draw comes on every such frame, as in gym-goal's can_catch) a
+            # catch or the ball out of the field
+            if GOAL_LINE <= bx <= NET_BACK and -GOAL_HALF_WIDTH <= by <= GOAL_HALF_WIDTH:
+                reward, terminated = GOAL_REWARD, True
+                break
+            caught = draw() <= CATCH_PROBABILITY and keeper_distance < CATCHABLE
+            if caught or not (0.0 <= bx <= GOAL_LINE and -HALF_PITCH_WIDTH <= by <= HALF_PITCH_WIDTH):
+                reward, terminated = -goal_distance(bx, by), True
+                break
+            if not shot and ball_distance <= KICKABLE and sqrt(bvx * bvx + bvy * bvy) <= KICK_TO_SLOW:
+                reward, terminated = 0.0, False
+                break
+        p.x, p.y, p.vx, p.vy, p.o = px, py, pvx, pvy, po
+        k.x, k.y, k.vx, k.vy, k.o = kx, ky, kvx, kvy, ko
+        b.x, b.y, b.vx, b.vy = bx, by, bvx, bvy
+        return reward, terminated, frames
 
-    def _kick_power(self) -> float:
-        """Kick effectiveness: less for a ball off the player's heading or far from it."""
-        p = self.player
-        dir_diff = abs(norm_angle(p.angle_to(self.ball.x, self.ball.y) - p.o))
-        return 1 - 0.25 * dir_diff / math.pi - 0.25 * p.distance(self.ball) / KICKABLE
 
-    def _turn(self, angle: float) -> None:
-        p = self.player
-        p.o = p.o + norm_angle(angle) / (1 + INERTIA_MOMENT * p.speed())
+def _accelerate(
+    cfg: BodyConfig, vx: float, vy: float, rate: float, theta: float, uniform: Callable[[], float]
+) -> tuple[float, float]:
+    """gym-goal's Entity.accelerate: the velocity after a noisy push of ``rate`` (power times power rate)."""
+    rand = cfg.rand
+    theta = (1 + (-rand + (rand - -rand) * uniform())) * theta  # Generator.uniform(-rand, rand)
+    rmax = rand * math.sqrt(vx * vx + vy * vy)
+    noise_x = -rmax + (rmax - -rmax) * uniform()
+    noise_y = -rmax + (rmax - -rmax) * uniform()
+    amax, smax = cfg.accel_max, cfg.speed_max
+    ax = bound(rate * math.cos(theta) + noise_x, -amax, amax)
+    ay = bound(rate * math.sin(theta) + noise_y, -amax, amax)
+    return bound(vx + ax, -smax, smax), bound(vy + ay, -smax, smax)
 
-    def _kick_to(self, tx: float, ty: float) -> None:
-        """gym-goal's Player.kick_to: to the ball if not kickable, else kick it to stop at (tx, ty)."""
-        p, b = self.player, self.ball
-        if not self.kickable():
-            theta = p.angle_to(b.x, b.y)
-            if not angle_close(p.o, theta):
-                self._turn(theta - p.o)
-            else:  # not kickable, so dash(10)
-                self._accelerate(p, 10.0, p.o)
-            return
-        ax = (1 - BALL.decay) * (tx - p.x) - b.vx
-        ay = (1 - BALL.decay) * (ty - p.y) - b.vy
-        power = math.sqrt(ax * ax + ay * ay) / (self._kick_power() * BALL.power_rate)
-        direction = math.atan2(ay, ax) - p.o  # kick_towards: relative to the body
-        power = bound(power, MIN_POWER, MAX_POWER) * self._kick_power()
-        self._accelerate(b, power, p.o + direction)
 
-    def _keeper_move(self) -> None:
-        """gym-goal's Goalie.move: intercept a ball heading for the goal, else go to where it will stop."""
-        k, b = self.keeper, self.ball
-        end_x = b.x + b.vx / (1 - BALL.decay)
-        end_y = b.y + b.vy / (1 - BALL.decay)
-        diff_x, diff_y = end_x - b.x, end_y - b.y
-        grad = diff_y / diff_x if diff_x != 0.0 else 0.0
-        yint = b.y - grad * b.x
-        goal_y = grad * PITCH_LENGTH / 2 + yint
-        reach = GOAL_HALF_WIDTH + CATCHABLE
-        if end_x > GOAL_LINE and -reach <= goal_y <= reach and grad != 0.0:
-            grad2 = -1 / grad
-            yint2 = k.y - grad2 * k.x
-            target_x = (yint2 - yint) / (grad - grad2)
-            target_y = grad * target_x + yint
-            self._accelerate(k, 20.0, k.angle_to(target_x, target_y))
-            k.o = k.angle_to(target_x, target_y)
-        else:
-            k.o = k.angle_to(end_x, end_y)
-            self._accelerate(k, 8.0, k.angle_to(end_x, end_y))
+def _apart(ax: float, ay: float, bx: float, by: float, shift: float) -> tuple[float, float, float, float]:
+    """gym-goal's Entity.decollide, positions: both pushed ``shift`` (half the overlap) away from the other."""
+    theta1 = math.atan2(by - ay, bx - ax)
+    theta2 = math.atan2(ay - by, ax - bx)
+    return (
+        ax + shift * math.cos(theta2),
+        ay + shift * math.sin(theta2),
+        bx + shift * math.cos(theta1),
+        by + shift * math.sin(theta1),
+    )
+
+
+def goal_distance(x: float, y: float) -> float:
+    """gym-goal's Ball.goal_distance for a ball at (x, y)."""
+    if x < GOAL_LINE:
+        if y < -GOAL_HALF_WIDTH or y > GOAL_HALF_WIDTH:  # from the nearer post
+            dx, dy = x - GOAL_LINE, y - math.copysign(GOAL_HALF_WIDTH, y)
+            return math.sqrt(dx * dx + dy * dy)
+        return GOAL_LINE - x
+    if y < -GOAL_HALF_WIDTH:
+        return GOAL_HALF_WIDTH - y
+    if y > GOAL_HALF_WIDTH:
+        return y - GOAL_HALF_WIDTH
+    return 0.0
 
 
 def keeper_target(ball_x: float, ball_y: float) -> tuple[float, float]:
@@ -250,15 +310,3 @@ def keeper_target(ball_x: float, ball_y: float) -> tuple[float, float]:
         x = (GOAL_AREA_HALF_WIDTH - yint) / grad
     x = bound(x, GOAL_LINE - GOAL_AREA_LENGTH, GOAL_LINE)
     return x, bound(grad * x + yint, -GOAL_AREA_HALF_WIDTH, GOAL_AREA_HALF_WIDTH)
-
-
-def _decollide(a: Body, b: Body) -> None:
-    """gym-goal's Entity.decollide: push both apart by half the overlap each and reverse both velocities."""
-    overlap = (a.cfg.size + b.cfg.size - a.distance(b)) / 2
-    theta1 = a.angle_to(b.x, b.y)
-    theta2 = b.angle_to(a.x, a.y)
-    a.x += overlap * math.cos(theta2)
-    a.y += overlap * math.sin(theta2)
-    b.x += overlap * math.cos(theta1)
-    b.y += overlap * math.sin(theta1)
-    a.vx, a.vy, b.vx, b.vy = -a.vx, -a.vy, -b.vx, -b.vy

@@ -17,7 +17,6 @@ from ._goal_physics import (
     GOAL_DEPTH,
     GOAL_HALF_WIDTH,
     GOAL_LINE,
-    KICK_TO_SLOW,
     KICKABLE,
     MAX_TIME,
     PITCH_LENGTH,
@@ -28,6 +27,7 @@ from ._goal_physics import (
     bound,
 )
 
+STATE_SIZE = 14  # gym-goal's state features (GoalSim.state)
 MAX_FRAMES = 200  # gym-goal's Discrete(200) frame counter; the observation caps it at 199 (see the docstring)
 KICK_TO_LOW, KICK_TO_HIGH = (0.0, -PITCH_WIDTH / 2), (PITCH_LENGTH, PITCH_WIDTH / 2)  # gym-goal's bounds
 SHOT_X = GOAL_LINE + BALL.size  # shots aim at this x, just behind the goal line
@@ -62,8 +62,7 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
                 spaces.Discrete(MAX_FRAMES),
             )
         )
-        self._uniforms: list[float] = []
-        self.sim = GoalSim(self._uniform)
+        self.sim = GoalSim(self._draw_uniforms)
         self._time = 0
         self._frames = 0
         self._last_action: tuple[int, tuple[float, float]] | None = None
@@ -73,18 +72,16 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
         """The player's position in world coordinates."""
         return self.sim.player.x, self.sim.player.y
 
-    def _uniform(self) -> float:
-        """The next uniform double of ``np_random``, in draw order."""
-        if not self._uniforms:
-            self._uniforms = self.np_random.random(UNIFORM_BLOCK).tolist()[::-1]
-        return self._uniforms.pop()
+    def _draw_uniforms(self) -> list[float]:
+        """The next block of uniform doubles of ``np_random``, in draw order."""
+        return self.np_random.random(UNIFORM_BLOCK).tolist()
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[tuple[np.ndarray, int], dict[str, Any]]:
         super().reset(seed=seed)
         if seed is not None:
-            self._uniforms = []  # doubles drawn from the previous generator
+            self.sim.discard_uniforms()  # doubles drawn from the previous generator
         self.sim.reset()
         self._time = 0
         self._frames = 0
@@ -111,25 +108,14 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
         if self._time == MAX_TIME:  # gym-goal ends the episode here without acting
             reward, terminated = -self.sim.goal_distance(), True
         else:
-            reward, terminated = self._play(tx, ty, shot)
+            reward, terminated, self._frames = self.sim.play(tx, ty, shot)
         success = reward == 50.0
         if self.render_mode == "human":
             self.render()
         return self._observation(), reward, terminated, False, self._info(success)
 
-    def _play(self, tx: float, ty: float, shot: bool) -> tuple[float, bool]:
-        """Frames until the action is over: a shot until the episode ends, a kick-to until the ball rests."""
-        sim = self.sim
-        while True:
-            self._frames += 1
-            reward, terminated = sim.frame(tx, ty)
-            if terminated:
-                return reward, True
-            if not shot and sim.kickable() and sim.ball.speed() <= KICK_TO_SLOW:
-                return reward, False
-
     def _observation(self) -> tuple[np.ndarray, int]:
-        return np.array(self.sim.state(), np.float32), min(self._frames, MAX_FRAMES - 1)
+        return np.fromiter(self.sim.state(), np.float32, STATE_SIZE), min(self._frames, MAX_FRAMES - 1)
 
     def _info(self, success: bool) -> dict[str, Any]:
         return {"success": success, "frames": self._frames}

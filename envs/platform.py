@@ -186,20 +186,7 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
         param = min(max(float(action[1][0]), 0.0), PARAM_MAX[index])
         self._last_action = (index, param)
         x_start = self._x
-        frames = 0
-        time_left = RUN_FRAMES_TIME
-        while True:
-            terminal = self._frame(index, param)
-            frames += 1
-            if terminal:
-                break
-            if index == RUN:
-                time_left -= DT
-                if not time_left > 0:
-                    break
-            elif self._on_platform():
-                break
-        self._frames = frames
+        terminal = self._simulate(index, param)
         success = self._x >= TOTAL_WIDTH
         if self.render_mode == "human":
             self.render()
@@ -213,72 +200,69 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
 
     def _on_platform(self) -> bool:
         """Whether the player stands on a platform: exactly at its top, its box overlapping it in x."""
-        if self._y != PLATFORM_HEIGHT:
-            return False
-        return any(-SIZE_X <= self._x - left <= width for left, width in zip(PLATFORM_X, PLATFORM_W, strict=True))
+        return _on_platform(self._x, self._y)
 
-    def _accelerate(self, ax: float, ay: float) -> None:
-        """gym-platform's Player.accelerate: clipped acceleration for one frame, minus the x-speed noise."""
-        ax = min(max(ax, -MAX_DDX), MAX_DDX)
-        ay = min(max(ay, -MAX_DDY), MAX_DDY)
-        vx = self._vx + ax * DT - abs(PLAYER_NOISE * DT * self._normal())
-        vy = self._vy + ay * DT
-        self._vx = max(min(max(vx, -MAX_DX), MAX_DX), 0.0)
-        self._vy = min(max(vy, -MAX_DY), MAX_DY)
+    def _simulate(self, index: int, param: float) -> bool:
+        """gym-platform's ``_update``, frame by frame, until the action is over; returns whether the episode ends.
 
-    def _jump(self, dx: float, dy0: float) -> None:
-        """gym-platform's Player.jump_to: the speeds that reach ``dx`` on landing, less the jump noise."""
-        flight = 2.0 * dy0 / GRAVITY + 1.0
-        dx0 = min(max(dx / flight - self._vx, -MAX_DDX), MAX_DY - dy0)
-        noise_x = -abs(JUMP_DEV * self._normal())
-        noise_y = -abs(JUMP_DEV * self._normal())
-        self._accelerate((dx0 + noise_x) / DT, (dy0 + noise_y) / DT)
-
-    def _frame(self, index: int, param: float) -> bool:
-        """One 0.05 s frame of gym-platform's ``_update``; returns whether the episode ends."""
-        if self._on_platform():
+        A RUN lasts 20 frames, a jump until the player stands on a platform again. The env spends nearly all its
+        time here (a random step takes about 70 frames), so each frame is written out over local variables:
+        the player's acceleration (gym-platform's Player.accelerate, jump_to on the ground), its move, the
+        update of the enemy of the platform the player is over (Enemy.update), then the collisions.
+        """
+        normal = self._normal
+        x, y, vx, vy = self._x, self._y, self._vx, self._vy
+        enemy_x, enemy_dx = self._enemy_x, self._enemy_dx
+        dy0 = HOP_DY if index == HOP else LEAP_DY
+        time_left = RUN_FRAMES_TIME
+        frames = 0
+        terminal = False
+        on_ground = _on_platform(x, y)
+        while not terminal:
+            frames += 1
+            if not on_ground:
+                ax, ay = 0.0, -GRAVITY
+            elif index == RUN:
+                ax, ay = min(max(param / DT, -MAX_DDX), MAX_DDX), 0.0
+            else:  # jump_to: the speeds that reach ``param`` on landing, less the (negative) jump noise
+                dx0 = min(max(param / (2.0 * dy0 / GRAVITY + 1.0) - vx, -MAX_DDX), MAX_DY - dy0)
+                noise_x = -abs(JUMP_DEV * normal())
+                noise_y = -abs(JUMP_DEV * normal())
+                ax = min(max((dx0 + noise_x) / DT, -MAX_DDX), MAX_DDX)
+                ay = min(max((dy0 + noise_y) / DT, -MAX_DDY), MAX_DDY)
+            vx = _clip(vx + ax * DT - abs(PLAYER_NOISE * DT * normal()), 0.0, MAX_DX)  # Player's clip, then >= 0
+            vy = _clip(vy + ay * DT, -MAX_DY, MAX_DY)
+            if on_ground:
+                vx = min(max(vx, 0.0), MAX_DX_ON)
+            enemy = 1 if x > PLATFORM_X[1] else 0  # the enemy that moves is chosen before the player moves
+            x = _clip(x + vx * DT, 0.0, TOTAL_WIDTH)
+            y += vy * DT
+            vx *= VELOCITY_DECAY
+            left, right = PLATFORM_X[enemy], PLATFORM_X[enemy] + PLATFORM_W[enemy] - SIZE_X
+            ex, edx = enemy_x[enemy], enemy_dx[enemy]
+            if not left < ex < right:  # turn at the platform's ends
+                edx = -edx
+            edx = _clip(edx + ENEMY_NOISE * DT * normal(), -ENEMY_SPEED, ENEMY_SPEED)
+            enemy_dx[enemy], enemy_x[enemy] = edx, _clip(ex + edx * DT, left, right)
+            if -SIZE_Y < y < PLATFORM_HEIGHT:  # the player's box may overlap a platform
+                for left, width in zip(PLATFORM_X, PLATFORM_W, strict=True):
+                    if _overlap(x, y, left, 0.0, width, PLATFORM_HEIGHT):
+                        x, y, vy = _decollide(x, y, vy, left, width)
+                        vx = 0.0
+            terminal = y < PLATFORM_HEIGHT or x >= TOTAL_WIDTH  # fallen, or at the goal
+            if not terminal and y < PLATFORM_HEIGHT + SIZE_Y:  # low enough to touch an enemy
+                for ex in enemy_x:
+                    terminal = terminal or _overlap(x, y, ex, PLATFORM_HEIGHT, SIZE_X, SIZE_Y)
+            on_ground = _on_platform(x, y)
             if index == RUN:
-                self._accelerate(param / DT, 0.0)
-            else:
-                self._jump(param, HOP_DY if index == HOP else LEAP_DY)
-            self._vx = min(max(self._vx, 0.0), MAX_DX_ON)
-        else:
-            self._accelerate(0.0, -GRAVITY)
-        enemy = 1 if self._x > PLATFORM_X[1] else 0  # the enemy that moves is chosen before the player moves
-        self._x = min(max(self._x + self._vx * DT, 0.0), TOTAL_WIDTH)
-        self._y += self._vy * DT
-        self._vx *= VELOCITY_DECAY
-        self._move_enemy(enemy)
-        for left, width in zip(PLATFORM_X, PLATFORM_W, strict=True):
-            if _overlap(self._x, self._y, left, 0.0, width, PLATFORM_HEIGHT):
-                self._decollide(left, width)
-                self._vx = 0.0
-        if self._y < PLATFORM_HEIGHT or self._x >= TOTAL_WIDTH:
-            return True
-        return any(_overlap(self._x, self._y, ex, PLATFORM_HEIGHT, SIZE_X, SIZE_Y) for ex in self._enemy_x)
-
-    def _move_enemy(self, i: int) -> None:
-        """gym-platform's Enemy.update: turn at the platform's ends, noisy speed, stay on the platform."""
-        left = PLATFORM_X[i]
-        right = left + PLATFORM_W[i] - SIZE_X
-        x, dx = self._enemy_x[i], self._enemy_dx[i]
-        if not left < x < right:
-            dx = -dx
-        dx = min(max(dx + ENEMY_NOISE * DT * self._normal(), -ENEMY_SPEED), ENEMY_SPEED)
-        self._enemy_dx[i] = dx
-        self._enemy_x[i] = min(max(x + dx * DT, left), right)
-
-    def _decollide(self, left: float, width: float) -> None:
-        """gym-platform's Player.decollide against a platform: out along the shallower axis, stopping on it."""
-        x, y = self._x, self._y
-        new_x = left - SIZE_X if x < left else (left + width if x > left + width - SIZE_X else x)
-        new_y = -SIZE_Y if y < 0.0 else (PLATFORM_HEIGHT if y > PLATFORM_HEIGHT - SIZE_Y else y)
-        if new_x == x:
-            self._vy, self._y = 0.0, new_y
-        elif new_y == y or abs(x - new_x) < abs(y - new_y):
-            self._vx, self._x = 0.0, new_x
-        else:
-            self._vy, self._y = 0.0, new_y
+                time_left -= DT
+                if not time_left > 0:
+                    break
+            elif on_ground:
+                break
+        self._x, self._y, self._vx, self._vy = x, y, vx, vy
+        self._frames = frames
+        return terminal
 
     def _observation(self) -> tuple[np.ndarray, int]:
         enemy = 1 if self._x > PLATFORM_X[1] else 0
@@ -309,6 +293,35 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
         canvas.text((16, 8), label, TEXT_RGB, scale=2)
         canvas.text((16, 28), f"X {self._x:.0f}  FRAMES {self._frames}", TEXT_RGB, scale=2)
         return canvas.to_array()
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    """``min(max(value, low), high)``, as comparisons (cheaper than the two calls in the frame loop)."""
+    return low if value < low else (high if value > high else value)
+
+
+def _on_platform(x: float, y: float) -> bool:
+    """Whether a player at (x, y) stands on a platform: exactly at its top, its box overlapping it in x."""
+    if y != PLATFORM_HEIGHT:
+        return False
+    for left, width in zip(PLATFORM_X, PLATFORM_W, strict=True):
+        if -SIZE_X <= x - left <= width:
+            return True
+    return False
+
+
+def _decollide(x: float, y: float, vy: float, left: float, width: float) -> tuple[float, float, float]:
+    """gym-platform's Player.decollide against a platform: out along the shallower axis; returns (x, y, vy).
+
+    Moving the player out in x also stops it in x, which the caller does after every decollision anyway.
+    """
+    new_x = left - SIZE_X if x < left else (left + width if x > left + width - SIZE_X else x)
+    new_y = -SIZE_Y if y < 0.0 else (PLATFORM_HEIGHT if y > PLATFORM_HEIGHT - SIZE_Y else y)
+    if new_x == x:
+        return x, new_y, 0.0
+    if new_y == y or abs(x - new_x) < abs(y - new_y):
+        return new_x, y, vy
+    return x, new_y, 0.0
 
 
 def _overlap(x: float, y: float, ox: float, oy: float, ow: float, oh: float) -> bool:

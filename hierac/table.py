@@ -159,11 +159,12 @@ def write_table(cells: list[dict[str, Any]], out: Path, command: str, wall: floa
 
 
 def write_plots(cells: list[dict[str, Any]], out: Path) -> list[Path]:
-    """One PNG per task: success rate and episode reward against env steps, one curve per algorithm."""
+    """One PNG per task of ``cells`` (``<out>/<task>.png``): success rate and episode reward against env steps,
+    one curve per algorithm (mean over its seeds). The benchmarks' report draws its cells with it too."""
     from hierac.plot import plot_groups
 
     paths = []
-    for task_name in TASKS:
+    for task_name in sorted({c["task"] for c in cells}):
         groups = {LABELS[a]: [c["curve"] for c in cells if c["task"] == task_name and c["algo"] == a] for a in ALGOS}
         groups = {label: runs for label, runs in groups.items() if runs}
         if groups:
