@@ -55,7 +55,10 @@ def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
     if isinstance(space, spaces.Box) and space.shape and int(np.prod(space.shape)) > 0:
         low, high = space.low.ravel(), space.high.ravel()
         if not (np.isfinite(low).all() and np.isfinite(high).all()):
-            raise TreeSpaceMismatch(f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite")
+            raise TreeSpaceMismatch(
+                f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite; pass a tree whose "
+                "continuous node gives each unbounded parameter the finite range to act in"
+            )
         params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(low, high))}
         return {"kind": "continuous", "params": params}
     if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):

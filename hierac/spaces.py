@@ -160,10 +160,14 @@ def _mismatch(tree: ActionTree, info: NodeInfo, expected: gym.Space, got: gym.Sp
 
 
 def _box_fits(node: ContinuousNode, space: gym.Space) -> bool:
-    """Whether ``space`` is a Box with the node's bounds once flattened."""
+    """Whether ``space`` is a Box with the node's bounds once flattened; where the Box is unbounded, any finite
+    bound of the node fits (the tree then says which range of that parameter the policy acts in)."""
     if not isinstance(space, spaces.Box) or int(np.prod(space.shape)) != len(node.params):
         return False
-    return bool(np.allclose(space.low.ravel(), node.low) and np.allclose(space.high.ravel(), node.high))
+    low, high = space.low.ravel(), space.high.ravel()
+    low_fits = np.isclose(low, node.low) | (low == -np.inf)
+    high_fits = np.isclose(high, node.high) | (high == np.inf)
+    return bool(low_fits.all() and high_fits.all())
 
 
 def is_empty_box(space: gym.Space) -> bool:

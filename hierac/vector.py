@@ -101,6 +101,13 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]]):
         super().__init__(env_fns, autoreset_mode=AutoresetMode.SAME_STEP)
+        for i, made in enumerate(self.envs):
+            if isinstance(made, VectorEnv):  # it would pass as one env and fail at its first batch of rewards
+                self.close()
+                raise TypeError(
+                    f"the env callable returned a VectorEnv ({env_name(made)!r}) for env {i}; pass the VectorEnv "
+                    "itself as env, or a callable that returns one gymnasium.Env"
+                )
         space = self.single_observation_space
         self._obs_shape = space.shape if isinstance(space, gym.spaces.Box) else None
 

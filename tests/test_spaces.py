@@ -140,3 +140,16 @@ def test_inferred_trees_fit_their_spaces():
     assert infer_tree(CONCAT_SPACE).root.kind == "product"  # a plain Tuple: the discrete choice and all parameters
     with pytest.raises(TreeSpaceMismatch, match="finite"):
         infer_tree(spaces.Box(-np.inf, np.inf, (2,)))
+
+
+def test_an_unbounded_box_takes_a_tree_with_finite_ranges_inside_it():
+    space = spaces.Box(np.array([-np.inf, 0.0], np.float32), np.array([np.inf, np.inf], np.float32))
+    with pytest.raises(TreeSpaceMismatch, match="pass a tree whose continuous node gives each unbounded parameter"):
+        infer_tree(space)
+    tree = load_tree({"name": "ranges", "root": {"kind": "continuous", "params": {"a": [-2.0, 2.0], "b": [0.0, 3.0]}}})
+    codec = make_codec(tree, space)
+    action = codec.encode_batch(np.zeros((2, 0), np.int64), np.array([[-5.0, -5.0], [5.0, 5.0]], np.float32))
+    np.testing.assert_allclose(action, [[-2.0, 0.0], [2.0, 3.0]])  # clipped into the tree's ranges
+    below = load_tree({"name": "below", "root": {"kind": "continuous", "params": {"a": [-2.0, 2.0], "b": [-1.0, 3.0]}}})
+    with pytest.raises(TreeSpaceMismatch, match=r"node 'action' \(root, continuous\) of tree 'below'"):
+        make_codec(below, space)  # the env's finite bound 0 must be the tree's

@@ -1,10 +1,11 @@
-"""hierac's lean SAME_STEP vector env gives exactly what gymnasium's SyncVectorEnv gives."""
+"""hierac's lean SAME_STEP vector env gives exactly what gymnasium's SyncVectorEnv gives; what it refuses."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
+import hierac
 import hierac_envs  # noqa: F401
 from hierac.vector import SameStepSyncVectorEnv
 
@@ -37,3 +38,13 @@ def test_same_step_vector_env_matches_gymnasium(env_id):
     assert ended >= 3  # episode ends, with final_obs / final_info, were compared too
     ours.close()
     theirs.close()
+
+
+def test_a_callable_that_returns_a_vector_env_is_refused_by_name():
+    def make():
+        return SyncVectorEnv([lambda: gym.make("CartPole-v1")] * 2)
+
+    with pytest.raises(TypeError, match=r"the env callable returned a VectorEnv \('SyncVectorEnv'\) for env 0"):
+        hierac.train(None, make, total_steps=256, seed=0, verbose=0, config=dict(n_steps=128))
+    agent = hierac.train(None, make(), total_steps=256, seed=0, verbose=0, config=dict(n_steps=128))  # the instance
+    assert agent.evaluate(make(), episodes=2)["episodes"] == 2
