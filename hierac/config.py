@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal, TypeVar, overload
@@ -219,5 +220,15 @@ def load_config(config: BaseModel | dict[str, Any] | str | Path | None, cls: typ
     try:
         return cls.model_validate(config)
     except ValidationError as exc:
-        lines = [f"  {'.'.join(map(str, e['loc'])) or 'config'}: {e['msg']}" for e in exc.errors()]
+        lines = [
+            f"  {'.'.join(map(str, e['loc'])) or 'config'}: {e['msg']}{_close_field(cls, e)}" for e in exc.errors()
+        ]
         raise ValueError(f"invalid {cls.__name__} ({origin}):\n" + "\n".join(lines)) from None
+
+
+def _close_field(cls: type[BaseModel], error: Any) -> str:
+    """For an unknown top-level key, the field names it is close to (a typo's likely meaning)."""
+    if error["type"] != "extra_forbidden" or len(error["loc"]) != 1:
+        return ""
+    close = difflib.get_close_matches(str(error["loc"][0]), list(cls.model_fields), n=3, cutoff=0.6)
+    return f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""

@@ -53,7 +53,7 @@ def files(tmp_path):
         (["train", MOVING, "no_such_module:Thing-v0"], ["no_such_module"]),
         (["train", MOVING, "hierac_envs/Football3Level-v0"], ["node 'action'", "does not fit the env's action space"]),
         (["train", MOVING, "hierac_envs/Moving-v0", "--config", "{tmp}/bad_config.yaml"],
-         ["invalid HPPOConfig", "bad_config.yaml", "n_stepz"]),
+         ["invalid HPPOConfig", "bad_config.yaml", "n_stepz", "did you mean 'n_steps'?"]),
         (["train", MOVING, "hierac_envs/Moving-v0", "--config", "{tmp}/nothere.yaml"], ["config file not found"]),
         (["train", MOVING, "hierac_envs/Moving-v0", "--steps", "lots"], ["--steps", "positive integer", "--help"]),
         (["train", MOVING, "hierac_envs/Moving-v0", "--algo", "sarsa"], ["unknown --algo 'sarsa'", "hppo"]),
