@@ -221,24 +221,24 @@ class GoalSim:
             dx, dy = px - kx, py - ky
             distance = sqrt(dx * dx + dy * dy)
             if distance < PLAYERS_TOUCH:
-                px, py, kx, ky = _apart(px, py, kx, ky, (PLAYERS_TOUCH - distance) / 2)
-                pvx, pvy, kvx, kvy = -pvx, -pvy, -kvx, -kvy
+                px, py, pvx, pvy, kx, ky, kvx, kvy = _decollide(
+                    px, py, pvx, pvy, kx, ky, kvx, kvy, (PLAYERS_TOUCH - distance) / 2
+                )
             dx, dy = px - bx, py - by
             ball_distance = sqrt(dx * dx + dy * dy)
             if ball_distance < PLAYER_BALL_TOUCH:
-                px, py, bx, by = _apart(px, py, bx, by, (PLAYER_BALL_TOUCH - ball_distance) / 2)
-                pvx, pvy, bvx, bvy = -pvx, -pvy, -bvx, -bvy
-                dx, dy = px - bx, py - by
-                ball_distance = sqrt(dx * dx + dy * dy)
+                px, py, pvx, pvy, bx, by, bvx, bvy = _decollide(
+                    px, py, pvx, pvy, bx, by, bvx, bvy, (PLAYER_BALL_TOUCH - ball_distance) / 2
+                )
+                ball_distance = _distance(px, py, bx, by)
             dx, dy = kx - bx, ky - by
             keeper_distance = sqrt(dx * dx + dy * dy)
             if keeper_distance < PLAYER_BALL_TOUCH:
-                kx, ky, bx, by = _apart(kx, ky, bx, by, (PLAYER_BALL_TOUCH - keeper_distance) / 2)
-                kvx, kvy, bvx, bvy = -kvx, -kvy, -bvx, -bvy
-                dx, dy = kx - bx, ky - by
-                keeper_distance = sqrt(dx * dx + dy * dy)
-                dx, dy = px - bx, py - by
-                ball_distance = sqrt(dx * dx + dy * dy)
+                kx, ky, kvx, kvy, bx, by, bvx, bvy = _decollide(
+                    kx, ky, kvx, kvy, bx, by, bvx, bvy, (PLAYER_BALL_TOUCH - keeper_distance) / 2
+                )
+                keeper_distance = _distance(kx, ky, bx, by)
+                ball_distance = _distance(px, py, bx, by)
             # the end: a goal, else (the catch draw comes on every such frame, as in gym-goal's can_catch) a
             # catch or the ball out of the field
             if GOAL_LINE <= bx <= NET_BACK and -GOAL_HALF_WIDTH <= by <= GOAL_HALF_WIDTH:
@@ -272,16 +272,22 @@ def _accelerate(
     return bound(vx + ax, -smax, smax), bound(vy + ay, -smax, smax)
 
 
-def _apart(ax: float, ay: float, bx: float, by: float, shift: float) -> tuple[float, float, float, float]:
-    """gym-goal's Entity.decollide, positions: both pushed ``shift`` (half the overlap) away from the other."""
+def _decollide(
+    ax: float, ay: float, avx: float, avy: float, bx: float, by: float, bvx: float, bvy: float, shift: float
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """gym-goal's Entity.decollide of two bodies: each pushed ``shift`` (half the overlap) away from the other,
+    both velocities reversed; returns a's position and velocity, then b's."""
     theta1 = math.atan2(by - ay, bx - ax)
     theta2 = math.atan2(ay - by, ax - bx)
     return (
-        ax + shift * math.cos(theta2),
-        ay + shift * math.sin(theta2),
-        bx + shift * math.cos(theta1),
-        by + shift * math.sin(theta1),
-    )
+        ax + shift * math.cos(theta2), ay + shift * math.sin(theta2), -avx, -avy,
+        bx + shift * math.cos(theta1), by + shift * math.sin(theta1), -bvx, -bvy,
+    )  # fmt: skip
+
+
+def _distance(ax: float, ay: float, bx: float, by: float) -> float:
+    dx, dy = ax - bx, ay - by
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def goal_distance(x: float, y: float) -> float:
