@@ -21,11 +21,12 @@ from hierac_envs.catching_point import heuristic as catching_point
 from hierac_envs.chase_attack import heuristic as chase_attack
 from hierac_envs.football import heuristic as half_field_football
 from hierac_envs.football import heuristic_3level as football_3level
+from hierac_envs.goal import heuristic as goal
 from hierac_envs.hard_move import heuristic as hard_move
 from hierac_envs.moving import heuristic as moving
 
 Policy = Callable[[gym.Env, np.ndarray], object]
-# None: no obvious scripted policy (the benchmarks from the literature), random play only
+# None: no scripted policy (Platform, the factored Hard Move trees), random play only
 HEURISTICS: dict[str, Policy | None] = {
     "hierac_envs/CatchingPoint-v0": catching_point,
     "hierac_envs/Moving-v0": moving,
@@ -33,8 +34,8 @@ HEURISTICS: dict[str, Policy | None] = {
     "hierac_envs/HalfFieldFootball-v0": half_field_football,
     "hierac_envs/Football3Level-v0": football_3level,
     "hierac_envs/Platform-v0": None,
-    "hierac_envs/Goal-v0": None,
-    "hierac_envs/HardGoal-v0": None,
+    "hierac_envs/Goal-v0": goal,
+    "hierac_envs/HardGoal-v0": goal,
     **{f"hierac_envs/HardMove{n}-v0": hard_move for n in ("", 6, 8, 10)},
     **{f"hierac_envs/HardMoveFactored{n}-v0": None for n in ("", 6, 8, 10)},
 }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -39,6 +39,10 @@ PLAYER_O_MAX = 4 * np.pi
 # HyAR's Hard Goal shot bands (Raw_RL/main_hard_goal_*.py, c_rate), in units of the goal's half width; the
 # third reads [0.2, 0.2] there (the centre band [-0.2, 0.2] was meant, we think) and is kept as it is
 SHOT_BANDS = ((-1.0, -0.6), (-0.6, -0.2), (0.2, 0.2), (0.2, 0.6), (0.6, 1.0))
+# heuristic's plan: KICK-TO these x (the ball to (0, 0), then to (2.5, 2.5)), then shoot this far from the goal
+# centre on the keeper's far side
+PLAN_KICKS = (0.0, 2.5)
+PLAN_SHOT_Y = 5.25
 RENDER_PX_PER_UNIT = 14
 FIELD_X = (0.0, GOAL_LINE + GOAL_DEPTH)
 FIELD_Y = (-PITCH_WIDTH / 2, PITCH_WIDTH / 2)
@@ -92,6 +96,10 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
 
     def _target(self, index: int, params: np.ndarray) -> tuple[float, float, bool]:
         """The kick target of an action and whether it is a shot (which lasts until the episode ends)."""
+        raise NotImplementedError
+
+    def shot_at(self, y: float) -> tuple[int, np.ndarray]:
+        """An action that shoots at (20.4, y)."""
         raise NotImplementedError
 
     def step(self, action: tuple[int, np.ndarray]) -> tuple[tuple[np.ndarray, int], float, bool, bool, dict[str, Any]]:
@@ -222,7 +230,8 @@ class GoalEnv(_GoalBase):
     ``"human"``. ``info`` holds ``success`` (bool) and ``frames`` (int).
 
     Over 200 seeded episodes (``python benchmarks/success_rates.py``) uniformly random actions score 0.0%
-    (mean return −8.13; HardGoal-v0: 0.0%, −7.61). No scripted policy is bundled (there is no obvious one).
+    (mean return −8.13; HardGoal-v0: 0.0%, −7.61). :func:`heuristic`, a
+    three-step plan, wins 51.5% on both.
 
     ## Version History
 
@@ -240,6 +249,9 @@ class GoalEnv(_GoalBase):
         if index == 0:
             return _kick_to_target(params)
         return SHOT_X, bound(float(params[0]), -GOAL_HALF_WIDTH, GOAL_HALF_WIDTH), True
+
+    def shot_at(self, y: float) -> tuple[int, np.ndarray]:
+        return 1, np.array([y], np.float32)
 
 
 class HardGoalEnv(_GoalBase):
@@ -296,3 +308,33 @@ class HardGoalEnv(_GoalBase):
         half = (lo - hi) / 2
         s = p * half + (lo - half)
         return SHOT_X, bound(GOAL_HALF_WIDTH * s, -GOAL_HALF_WIDTH, GOAL_HALF_WIDTH), True
+
+    def shot_at(self, y: float) -> tuple[int, np.ndarray]:
+        """The left shot whose band holds y (none holds |y| < 1.402, HyAR's bands' gap: ValueError)."""
+        s = y / GOAL_HALF_WIDTH
+        for k, (lo, hi) in enumerate(SHOT_BANDS):
+            if lo < hi and lo <= s <= hi:
+                half = (lo - hi) / 2
+                return 1 + k, np.array([(s - (lo - half)) / half], np.float32)
+        raise ValueError(f"HardGoal-v0: no shot aims at y = {y} (its bands cover 1.402 <= |y| <= 7.01)")
+
+
+def heuristic(env: gym.Env, obs: tuple[np.ndarray, int]) -> tuple[int, np.ndarray]:
+    """Scripted plan for :class:`GoalEnv` and :class:`HardGoalEnv`: KICK-TO (0, 0), KICK-TO (2.5, 2.5), then shoot
+    5.25 from the goal centre on the side away from the keeper (towards +y when the keeper is below the ball).
+
+    The kicks bring the ball near the pitch's centre line, off the keeper's line, before the shot; a
+    reference point for learners, not an optimum. Its wins: ``python benchmarks/success_rates.py``.
+
+    Args:
+        env: The env (its unwrapped :class:`GoalEnv` or :class:`HardGoalEnv` gives the step count).
+        obs: An observation of that env.
+
+    Returns:
+        An action in the env's format.
+    """
+    goal_env = cast(_GoalBase, env.unwrapped)
+    if goal_env._time < len(PLAN_KICKS):
+        return 0, np.array([PLAN_KICKS[goal_env._time], 0.0], np.float32)
+    state = obs[0]
+    return goal_env.shot_at(PLAN_SHOT_Y if state[6] < state[11] else -PLAN_SHOT_Y)

@@ -20,10 +20,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import success_rate
 from replay import load_runs, replay
 
 from hierac_envs._goal_physics import GOAL_HALF_WIDTH, MAX_TIME
-from hierac_envs.goal import SHOT_BANDS, SHOT_X, GoalEnv, HardGoalEnv
+from hierac_envs.goal import SHOT_BANDS, SHOT_X, GoalEnv, HardGoalEnv, heuristic
 
 RUNS = {"goal": load_runs("goal"), "hard_goal": load_runs("hard_goal")}
 ENVS = {"goal": GoalEnv, "hard_goal": HardGoalEnv}
@@ -92,3 +93,21 @@ def test_random_play_rarely_scores(env_id: str) -> None:
             done = terminated or truncated
         wins += info["success"]
     assert wins <= 5
+
+
+@pytest.mark.parametrize("env_id", ["hierac_envs/Goal-v0", "hierac_envs/HardGoal-v0"])
+def test_heuristic_scores_about_half_the_time(env_id: str) -> None:
+    assert 0.4 <= success_rate(env_id, heuristic, episodes=100) <= 0.7
+
+
+@pytest.mark.parametrize("y", [-6.5, -1.5, 1.5, 5.25, 7.01])
+def test_hard_goal_shot_at_inverts_the_bands(y: float) -> None:
+    env = HardGoalEnv()
+    env.reset(seed=0)
+    index, param = env.shot_at(y)
+    assert env._target(index, param)[1] == pytest.approx(y, abs=1e-5)
+
+
+def test_hard_goal_has_no_shot_between_its_bands() -> None:
+    with pytest.raises(ValueError, match="no shot aims at y = 0.5"):
+        HardGoalEnv().shot_at(0.5)
