@@ -230,8 +230,7 @@ class GoalEnv(_GoalBase):
     ``"human"``. ``info`` holds ``success`` (bool) and ``frames`` (int).
 
     Over 200 seeded episodes (``python benchmarks/success_rates.py``) uniformly random actions score 0.0%
-    (mean return −8.13; HardGoal-v0: 0.0%, −7.61). :func:`heuristic`, a
-    three-step plan, wins 51.5% on both.
+    (mean return −8.13; HardGoal-v0: 0.0%, −7.61); :func:`heuristic`, a three-step plan, wins 51.5% on both.
 
     ## Version History
 
