@@ -86,8 +86,10 @@ def run_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episo
     stochastic = agent.evaluate(task.env, episodes=episodes, seed=20_000 + seed, deterministic=False)
     keys = ("steps", "time", "episodes", "success_rate", "return_mean")
     curve = [{k: m.get(k, math.nan) for k in keys} for m in agent.history]
-    return {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "config": config, "train_time": train_time,
-            "eval": stats, "eval_stochastic": stochastic, "curve": curve}  # fmt: skip
+    # every field, so that a cell says what it trained with whatever the defaults become
+    config_fields = agent.config.model_dump(mode="json")
+    return {"task": task_name, "algo": algo, "seed": seed, "steps": steps, "config": config_fields,
+            "train_time": train_time, "eval": stats, "eval_stochastic": stochastic, "curve": curve}  # fmt: skip
 
 
 def table_cell(task_name: str, task: Task, algo: str, seed: int, steps: int, episodes: int) -> Cell:

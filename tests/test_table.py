@@ -19,6 +19,9 @@ def test_quick_pipeline_writes_cells_table_and_plots_and_resumes(tmp_path, capsy
     cell = json.loads((tmp_path / "cells" / "moving" / "hppo_seed0.json").read_text())
     assert cell["eval"]["episodes"] == 2 and cell["eval_stochastic"]["episodes"] == 2
     assert cell["curve"][-1]["steps"] >= 512
+    assert cell["config"]["learning_rate"] > 0  # every field is recorded, whatever the defaults become
+    baseline = json.loads((tmp_path / "cells" / "moving" / "dqn_seed0.json").read_text())
+    assert baseline["config"]["n_envs"] == table.BASELINE_TABLE["n_envs"] and "train_freq" in baseline["config"]
     text = (tmp_path / "table.md").read_text()
     assert "| moving | H-PPO |" in text and "| moving | DQN |" in text and "90.45" in text
     assert (tmp_path / "moving.png").stat().st_size > 0
