@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from hierac.cells import CellsFailed, add_arguments, load_results, options, run_cells
+from hierac.cells import CellsFailed, add_arguments, command_line, load_results, options, run_cells
 from hierac.table import Task, describe, table_cell, write_plots
 
 # Published end-of-training figures (success rate; Platform: episode return, at most 1), by source:
@@ -112,7 +112,7 @@ def main() -> None:
     except CellsFailed as error:  # the report still shows every cell that finished
         failed = error
     results = load_results(args.out)
-    report = write_report(results, args.out, "python " + " ".join(sys.argv))
+    report = write_report(results, args.out, command_line(f"python {sys.argv[0]}"))
     print(f"wrote {report} and {len(write_plots(results, args.out))} plots in {args.out}")
     if failed is not None:
         raise SystemExit(str(failed))

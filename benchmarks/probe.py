@@ -1,19 +1,23 @@
-"""Probe a change of H-PPO settings on one task of the table or of the literature: train one cell, print its
-curve and success.
+"""Probe a change of H-PPO settings on one task of the table, the suite or the literature: train one cell,
+print its curve and success.
 
     python benchmarks/probe.py moving --seed 2 --set '{"n_envs": 16}'
     python benchmarks/probe.py chase_attack --set '{"anneal_ent": true}' --steps 500000
     python benchmarks/probe.py moving --seed 5 --takeoff 0.5 900000   # does it take off, and when?
     python benchmarks/probe.py goal --set '{"hidden_sizes": [64, 64]}'
+    python benchmarks/probe.py aim --seed 1 --set '{"norm_reward": true}'   # a synthetic task of the suite
 
-Trains like ``hierac.table``'s H-PPO cell (the task's tree and budget from ``hierac.table.TASKS`` or from
-``benchmarks/literature.py``'s tasks, ``HPPOConfig()`` with the ``--set`` fields on top), then prints the
-training success rate, each discrete node's normalised entropy (``norm_entropy/<node>``, 1 for uniform) and
-every other node's entropy (``entropy/<node>``) at 9 evenly spaced points,
-and the greedy and stochastic success over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as
-the table's cells are). ``--takeoff RATE STEPS`` instead stops training, on the same schedule, once the
-training success over the last 100 episodes reaches RATE or past STEPS env steps, and prints where it stopped
-and the curve up to there, with no evaluation.
+Trains like ``hierac.table``'s H-PPO cell (the task's tree and budget from ``hierac.table.TASKS``,
+``hierac.suite.SUITE`` or ``benchmarks/literature.py``'s tasks, ``HPPOConfig()`` with the ``--set`` fields on
+top), then prints the training success rate, each discrete node's normalised entropy (``norm_entropy/<node>``,
+1 for uniform) and every other node's entropy (``entropy/<node>``) at 9 evenly spaced points, each node's
+approximate KL divergence per update (``approx_kl/<node>``: from the rollout's policy to the one being
+updated, on the steps where the node acted, averaged over the update's minibatches) as its median, 90th
+percentile and maximum over every update, with where the maximum came, and the greedy and stochastic success
+over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the table's cells are). ``--takeoff
+RATE STEPS`` instead stops training, on the same schedule, once the training success over the last 100
+episodes reaches RATE or past STEPS env steps, and prints where it stopped and the curve up to there, with no
+evaluation.
 The probes in ``results/tuning.md`` were run this way, each against the task's settings of its time.
 """
 
@@ -21,12 +25,14 @@ import argparse
 import json
 import time
 
+import numpy as np
 from literature import TASKS as LITERATURE
 
 from hierac.api import train
+from hierac.suite import SUITE
 from hierac.table import TASKS as TABLE
 
-TASKS = {**TABLE, **LITERATURE}
+TASKS = {**SUITE, **TABLE, **LITERATURE}
 
 
 def main() -> None:
@@ -69,6 +75,11 @@ def main() -> None:
     for info in tree.head_nodes:  # a discrete node's entropy normalised (1: uniform), a Gaussian's in nats
         key = f"{'norm_entropy' if info.kind == 'discrete' else 'entropy'}/{info.name}"
         print(f"  {key}: " + " ".join(f"{p[key]:.2f}" for p in points))
+    for info in tree.head_nodes:
+        kl = np.array([m[f"approx_kl/{info.name}"] for m in agent.history])
+        worst = int(np.nanargmax(kl)) if np.isfinite(kl).any() else 0
+        print(f"  approx_kl/{info.name}: median {np.nanmedian(kl):.4f}, 90th percentile {np.nanquantile(kl, 0.9):.4f}, "
+              f"max {kl[worst]:.4f} (at {agent.history[worst]['steps']:,} steps) over {len(kl)} updates")  # fmt: skip
 
 
 if __name__ == "__main__":

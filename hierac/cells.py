@@ -26,6 +26,7 @@ import ctypes
 import json
 import multiprocessing
 import os
+import shlex
 import signal
 import sys
 import threading
@@ -72,6 +73,12 @@ class Cell:
 def load_results(out: str | Path) -> list[dict[str, Any]]:
     """Every finished cell stored in the sweep folder ``out`` (also those of earlier invocations)."""
     return [json.loads(p.read_text()) for p in sorted(Path(out, "cells").rglob("*.json"))]
+
+
+def command_line(program: str, argv: Sequence[str] | None = None) -> str:
+    """``program`` and its arguments (``sys.argv[1:]`` unless given), quoted so that a shell reads them back as
+    they were given (a ``--set`` JSON object stays one argument): the command a report says wrote it."""
+    return f"{program} {shlex.join(sys.argv[1:] if argv is None else argv)}".strip()
 
 
 def add_arguments(parser: argparse.ArgumentParser, jobs: int = 1) -> None:

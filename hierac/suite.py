@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 import hierac.synthetic as synthetic
-from hierac.cells import Cell, CellsFailed, add_arguments, load_results, options, run_cells
+from hierac.cells import Cell, CellsFailed, add_arguments, command_line, load_results, options, run_cells
 from hierac.config import HPPOConfig, load_config, saved_config
 from hierac.table import TASKS as TABLE_TASKS
 from hierac.table import Task, first_reach, run_cell
@@ -168,8 +168,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     results = [c for c in load_results(args.out) if "label" in c]
-    command = "python -m hierac.suite " + " ".join(argv if argv is not None else sys.argv[1:])
-    report, plot = write_report(results, args.out, command.strip()), write_plot(results, args.out)
+    command = command_line("python -m hierac.suite", argv)
+    report, plot = write_report(results, args.out, command), write_plot(results, args.out)
     print(f"wrote {report} and {plot} ({(time.perf_counter() - start) / 60:.1f} min)")
     if failed is not None:
         print(f"error: {failed}", file=sys.stderr)

@@ -28,7 +28,7 @@ import numpy as np
 
 import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
 from hierac.api import train
-from hierac.cells import Cell, CellsFailed, add_arguments, load_results, options, run_cells
+from hierac.cells import Cell, CellsFailed, add_arguments, command_line, load_results, options, run_cells
 from hierac.tree import ActionTree, load_tree
 
 ALGOS = ("hppo", "pdqn", "mpdqn", "paddpg", "dqn")
@@ -203,8 +203,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     results = load_results(args.out)  # every finished cell, also those of other invocations
-    command = "python -m hierac.table " + " ".join(argv if argv is not None else sys.argv[1:])
-    table = write_table(results, args.out, command.strip(), time.perf_counter() - start)
+    command = command_line("python -m hierac.table", argv)
+    table = write_table(results, args.out, command, time.perf_counter() - start)
     plots = write_plots(results, args.out)
     print(f"wrote {table} and {len(plots)} plots in {args.out}")
     if failed is not None:

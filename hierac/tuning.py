@@ -32,7 +32,7 @@ from typing import Any
 
 import yaml
 
-from hierac.cells import Cell, open_backend
+from hierac.cells import Cell, command_line, open_backend
 from hierac.config import HPPOConfig, load_config
 from hierac.tree import ActionTree, load_tree
 from hierac.tuning_space import DEFAULT_SPACE, Param, base_point, load_space, suggest
@@ -317,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ray", nargs="?", const=True, default=False, metavar="ADDRESS",
                         help="run the trials as Ray tasks (see hierac table --help)")  # fmt: skip
     args = parser.parse_args(argv)
-    command = "hierac tune " + " ".join(sys.argv[1:] if argv is None else argv)
+    command = command_line("hierac tune", argv)
     try:
         tune(None if args.tree == "auto" else args.tree, args.env, trials=args.trials, steps=args.steps,
              out=args.out, config=args.config, space=args.space, seed=args.seed, episodes=args.episodes,

@@ -1,6 +1,7 @@
 """The defaults suite: cells per (config label, task, seed), resume, defaults.md and defaults.png."""
 
 import json
+import shlex
 
 import pytest
 
@@ -14,8 +15,11 @@ def test_quick_suite_writes_cells_report_and_plot_and_resumes(tmp_path, capsys):
     cell = json.loads((tmp_path / "cells" / "defaults" / "aim" / "seed0.json").read_text())
     assert cell["label"] == "defaults" and cell["eval"]["episodes"] == 4 and cell["curve"][-1]["steps"] >= 512
     assert cell["config"]["learning_rate"] > 0  # every field is recorded, whatever the defaults become
-    assert suite.main([*argv, "--set", '{"init_log_std": -1.5}', "--label", "std0.22"]) == 0
+    set_argv = [*argv, "--set", '{"init_log_std": -1.5}', "--label", "std0.22"]
+    assert suite.main(set_argv) == 0
     text = (tmp_path / "defaults.md").read_text()
+    written_by = text.split("Written by `", 1)[1].split("`", 1)[0]
+    assert shlex.split(written_by) == ["python", "-m", "hierac.suite", *set_argv]  # a shell reads it back
     assert "| aim | defaults |" in text and "| deep_tree | std0.22 |" in text
     assert "- `defaults`: HPPOConfig()" in text and "- `std0.22`: HPPOConfig(init_log_std=-1.5)" in text
     assert (tmp_path / "defaults.png").stat().st_size > 0
