@@ -22,6 +22,7 @@ import time
 import gymnasium as gym
 
 import hierac_envs  # noqa: F401  (registers the ids)
+from hierac.cells import command_line
 
 ENV_IDS = (
     "hierac_envs/CatchingPoint-v0",
@@ -80,7 +81,7 @@ def main() -> None:
             continue
         per_step = "–" if frames is None else f"{frames:.1f}"
         print(f"{env_id:<36} {rate:>10,.0f} {cpu_rate:>12,.0f} {episodes:>9} {per_step:>12}")
-    print("command: python " + " ".join(sys.argv))
+    print(f"command: {command_line(f'python {sys.argv[0]}')}")
 
 
 if __name__ == "__main__":

@@ -48,6 +48,7 @@ from torch import nn
 
 import hierac
 import hierac.hppo
+from hierac.cells import command_line
 
 ENV_ID = "CartPole-v1"
 N_STEPS = 128  # per env per rollout
@@ -187,7 +188,7 @@ def print_ratios(rows: list[tuple[str, int, list[Result]]]) -> None:
 def print_environment(args: argparse.Namespace) -> None:
     import stable_baselines3
 
-    print("\ncommand: python " + " ".join(sys.argv))
+    print(f"\ncommand: {command_line(f'python {sys.argv[0]}')}")
     print(
         f"python {platform.python_version()}, torch {torch.__version__}, stable-baselines3 "
         f"{stable_baselines3.__version__}, gymnasium {gym.__version__}, numpy {np.__version__}, hierac "
