@@ -47,20 +47,25 @@ class HPPOConfig(BaseModel):
         False, description="Anneal the entropy bonus linearly to 0 over training, so the policy can sharpen."
     )
     ent_stop_frac: float = Field(
-        1.0, gt=0, le=1, description="From this fraction of training on, the entropy weights are late_ent_coef."
+        0.5,
+        gt=0,
+        le=1,
+        description="From this fraction of training on, the entropy weights are late_ent_coef: by default half "
+        "the run, where the floor of target_entropy has come down to 0.",
     )
     late_ent_coef: float | dict[str, float] = Field(
-        0.0,
-        description="Entropy weight from ent_stop_frac on, like ent_coef (0: no bonus). A negative weight sharpens "
-        "the policy, so that the greedy policy it is evaluated with is the one it trained with.",
+        -0.02,
+        description="Entropy weight from ent_stop_frac on, like ent_coef (0: no bonus). A negative weight, the "
+        "default, is a penalty that sharpens the policy, so that the greedy policy it is evaluated with is the one "
+        "it trained with.",
         json_schema_extra=PER_NODE,
     )
     target_entropy: tuple[float, float] | None = Field(
         (0.8, 0.0),
-        description="Discrete nodes: the mean normalised entropy (the entropy over the log of the number of open "
-        "options, 1 for uniform) that each is pulled toward, going linearly from the first value at the start of "
-        "training to the second at target_entropy_until, held from there: by default a stiff floor from 0.8 to 0 by "
-        "half the run, so every option is tried until the task takes off. None: no pull.",
+        description="Discrete nodes: the target of what pull_measure measures (1 for uniform), that each is pulled "
+        "toward, going linearly from the first value at the start of training to the second at "
+        "target_entropy_until, held from there: by default a stiff floor from 0.8 to 0 by half the run on the "
+        "least likely open option, so every option is tried until the task takes off. None: no pull.",
     )
     entropy_ceiling: tuple[float, float] | None = Field(
         (1.0, 1.0),
@@ -93,7 +98,7 @@ class HPPOConfig(BaseModel):
         "to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
     pull_measure: Literal["entropy", "least_option"] = Field(
-        "entropy",
+        "least_option",
         description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
         "'least_option', its least likely open option's probability times the number of open options (1 for "
         "uniform, 0 when an option is never taken). A floor on the entropy can be met by mixing some options "
@@ -186,8 +191,10 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     """The fields of a config saved with an agent or a run folder (every field of its time), read today: a
     saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter; one
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
-    the target, one without ``max_std`` with no cap on a Gaussian's std."""
-    return {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None, **fields}
+    the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
+    pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end."""
+    before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None}
+    return {**before, "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0, **fields}
 
 
 ConfigT = TypeVar("ConfigT", bound=BaseModel)

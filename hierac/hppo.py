@@ -11,9 +11,11 @@ ceiling ``hi``; without a ceiling ``lo = hi``. With ``pull_measure: least_option
 of k times the least likely open option's probability (k options open; 1 for uniform too), so that a floor
 keeps every option tried rather than only the entropy up. A fixed weight on the raw entropy means different things for
 nodes of 2 and of 20 options and at different points of training; the target says how random each discrete
-choice should be. The defaults make it a stiff floor alone, from 0.8 down to 0 by half the run: every option
-is tried until the task takes off, and the policy is then free to sharpen into the greedy one an agent is
-judged by.
+choice should be. The defaults make it a stiff floor alone on the least option, from 0.8 down to 0 by half the
+run: every option is tried until the task takes off; from there an entropy penalty (``late_ent_coef`` -0.02
+from ``ent_stop_frac`` 0.5) sharpens the policy into the greedy one an agent is judged by. A floor on the
+entropy instead can be met by mixing two options while a third, the one the task needs at its end, is never
+tried (``results/tuning.md``, "Why Moving does not take off").
 """
 
 from __future__ import annotations

@@ -92,15 +92,15 @@ def _updated(progress=0.0, **config):
 
 def test_entropy_weights_reach_the_update():
     plain, plain_entropy = _updated(ent_coef=0.0)
-    late = {"ent_coef": 0.5, "ent_stop_frac": 0.5}
+    late = {"ent_coef": 0.5, "ent_stop_frac": 0.5, "late_ent_coef": 0.0}
     torch.testing.assert_close(_updated(0.5, **late)[0], plain, rtol=0, atol=0)  # late weight 0: no bonus at all
     assert not torch.allclose(_updated(0.0, **late)[0], plain)
-    annealed = {"ent_coef": 0.5, "anneal_ent": True}
+    annealed = {"ent_coef": 0.5, "anneal_ent": True, "ent_stop_frac": 1.0}
     assert not torch.allclose(_updated(0.5, **annealed)[0], _updated(0.0, **annealed)[0])
     # a negative late weight sharpens every node: lower entropy than after the same update without it (no global
     # clip here: the Gaussians' state-dependent log-stds have large entropy gradients that would take all of it)
     _, plain_entropy = _updated(ent_coef=0.0, max_grad_norm=1e6)
-    _, sharpened = _updated(0.5, **late, late_ent_coef=-0.5, max_grad_norm=1e6)
+    _, sharpened = _updated(0.5, **{**late, "late_ent_coef": -0.5}, max_grad_norm=1e6)
     assert (sharpened < plain_entropy).all(), (sharpened, plain_entropy)
 
 
@@ -170,7 +170,7 @@ def _pull_on_a_starved_option(**config):
 
 
 def test_a_floor_on_the_least_option_lifts_an_option_that_an_entropy_floor_leaves_starved():
-    assert (_pull_on_a_starved_option() == 0).all()  # the entropy is above the floor: no pull
+    assert (_pull_on_a_starved_option(pull_measure="entropy") == 0).all()  # the entropy is above the floor: no pull
     pull = _pull_on_a_starved_option(pull_measure="least_option")
     assert pull[2] < 0, pull  # gradient descent raises the starved option's logit
 

@@ -41,6 +41,16 @@ def test_a_custom_codec_survives_save_and_load(tmp_path):
         assert env.action_space.contains(action) and repr(action) == repr(agent.act(obs, info))
 
 
+def test_an_agent_saved_before_a_field_existed_loads_with_what_it_trained_with():
+    agent = _train()
+    state = agent.state_dict()
+    for key in ("pull_measure", "ent_stop_frac", "late_ent_coef"):  # fields that came with changed defaults
+        del state["config"][key]
+    config = type(agent).from_state_dict(state).config
+    assert (config.pull_measure, config.ent_stop_frac, config.late_ent_coef) == ("entropy", 1.0, 0.0)
+    assert hierac.HPPOConfig().pull_measure == "least_option"
+
+
 def test_a_codec_without_its_own_name_is_refused_before_training():
     class Unnamed(ConcatCodec):
         pass
