@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from hierac.cells import CellsFailed, add_arguments, command_line, load_results, options, run_cells
+from hierac.config import config_changes
 from hierac.table import Task, describe, table_cell, write_plots
 
 # Published end-of-training figures (success rate; Platform: episode return, at most 1), by source:
@@ -67,9 +68,11 @@ def write_report(cells: list[dict[str, Any]], out: Path, command: str) -> Path:
         f"Last command: `{command}`. Every finished cell in cells/ is shown: greedy evaluation of each seed's "
         "final policy, success rate in % (mean and SD over seeds) and mean episode return. Published figures "
         "(fractions unless marked %) are end-of-training success rates, Platform's its return; MP-DQN's start "
-        "its parameter network at hand-set values, HyAR's and CHDP's do not.", "",
-        "| Task | Algorithm | Seeds | Env steps | Success | SD | Return | Published |",
-        "|---|---|---|---|---|---|---|---|",
+        "its parameter network at hand-set values, HyAR's and CHDP's do not. Config: what the H-PPO cells "
+        "trained with, against today's `HPPOConfig()` (\"not recorded\": a cell written before cells recorded "
+        "their config, with the defaults of its commit).", "",
+        "| Task | Algorithm | Seeds | Env steps | Success | SD | Return | Published | Config |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for name in TASKS:
         published = "; ".join(f"{source} {value}" for source, value in PUBLISHED[name].items())
@@ -83,11 +86,18 @@ def write_report(cells: list[dict[str, Any]], out: Path, command: str) -> Path:
             returns = [c["eval"]["mean_return"] for c in group]
             lines.append(
                 f"| {name} | {algo} | {len(group)} | {group[0]['steps']:,} | {np.mean(success):.1f} "
-                f"| {np.std(success):.1f} | {np.mean(returns):.3f} | {published} |"
+                f"| {np.std(success):.1f} | {np.mean(returns):.3f} | {published} | {_configs(group)} |"
             )
     path = out.with_suffix(".md")
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _configs(group: list[dict[str, Any]]) -> str:
+    """The H-PPO configs a group of cells trained with (``–`` for the baselines, run with the table's settings)."""
+    if group[0]["algo"] != "hppo":
+        return "–"
+    return "; ".join(sorted({config_changes(c["config"]) if c["config"] else "not recorded" for c in group}))
 
 
 def main() -> None:

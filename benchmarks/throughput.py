@@ -70,12 +70,14 @@ class Result(NamedTuple):
 
 
 def hierac_config(n_envs: int, norm_obs: bool, threads: int) -> dict:
-    """hierac's config at the shared settings (its defaults already match the rest: Adam eps 1e-5,
-    per-minibatch advantage normalisation, no value clipping, separate critic trunk)."""
+    """hierac's config at the shared settings, with no entropy term at any point of training (no floor, no late
+    penalty; its other defaults already match the rest: Adam eps 1e-5, per-minibatch advantage normalisation,
+    no value clipping, separate critic trunk)."""
     return dict(
         n_envs=n_envs, n_steps=N_STEPS, n_epochs=N_EPOCHS, n_minibatches=N_MINIBATCHES, hidden_sizes=HIDDEN,
         activation="tanh", gamma=GAMMA, gae_lambda=GAE_LAMBDA, clip_coef=CLIP, learning_rate=LR, anneal_lr=False,
-        ent_coef=ENT_COEF, vf_coef=VF_COEF, max_grad_norm=MAX_GRAD_NORM, norm_obs=norm_obs, torch_threads=threads,
+        ent_coef=ENT_COEF, late_ent_coef=ENT_COEF, target_entropy=None, vf_coef=VF_COEF, max_grad_norm=MAX_GRAD_NORM,
+        norm_obs=norm_obs, torch_threads=threads,
     )  # fmt: skip
 
 

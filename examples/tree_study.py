@@ -39,9 +39,9 @@ from hierac.tree import load_tree
 ROOT = Path(__file__).resolve().parent.parent
 # The study's cells ran with settings tuned before HPPOConfig() learnt these tasks, and keep them so that they
 # reproduce (how they were chosen: results/tuning.md): the Gaussian std of those days (state-independent, from
-# log-std 0, no cap), no entropy pull, (64, 64) networks, lr 1e-3 and a small entropy bonus.
+# log-std 0, no cap), no entropy pull, (64, 64) networks, lr 1e-3 and a small entropy bonus to the end.
 TUNED_WITH = {"state_std": False, "init_log_std": 0.0, "target_entropy": None, "max_std": None,
-              "hidden_sizes": (64, 64)}  # fmt: skip
+              "hidden_sizes": (64, 64), "ent_stop_frac": 1.0}  # fmt: skip
 FOOTBALL = {"learning_rate": 1e-3, "ent_coef": 0.001, **TUNED_WITH}
 MOVING = {"learning_rate": 1e-3, "ent_coef": {"accelerate": 0.02, "turn": 0.02}, **TUNED_WITH}
 

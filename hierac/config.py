@@ -197,6 +197,14 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     return {**before, "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0, **fields}
 
 
+def config_changes(fields: dict[str, Any]) -> str:
+    """``HPPOConfig(key=value, ...)``: the fields of a saved config (read by :func:`saved_config`) that differ
+    from today's defaults, the way a report names what a cell trained with."""
+    defaults = HPPOConfig().model_dump(mode="json")
+    changed = ", ".join(f"{k}={v!r}" for k, v in saved_config(fields).items() if defaults.get(k) != v)
+    return f"HPPOConfig({changed})"
+
+
 ConfigT = TypeVar("ConfigT", bound=BaseModel)
 
 

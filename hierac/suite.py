@@ -30,7 +30,7 @@ import numpy as np
 
 import hierac.synthetic as synthetic
 from hierac.cells import Cell, CellsFailed, add_arguments, command_line, load_results, options, run_cells
-from hierac.config import HPPOConfig, load_config, saved_config
+from hierac.config import config_changes, load_config
 from hierac.table import TASKS as TABLE_TASKS
 from hierac.table import Task, first_reach, run_cell
 
@@ -102,12 +102,9 @@ def write_report(cells: list[dict[str, Any]], out: Path, command: str) -> Path:
             if group:
                 lines.append(_row(task_name, label, group))
     lines += ["", f"Evaluation episodes per cell: {cells[0]['eval']['episodes'] if cells else '–'}.", ""]
-    defaults = HPPOConfig().model_dump(mode="json")
     for label in labels:
-        configs = {json.dumps(saved_config(c["config"]), sort_keys=True) for c in cells if c["label"] == label}
-        for config in map(json.loads, sorted(configs)):
-            changed = ", ".join(f"{k}={v!r}" for k, v in config.items() if defaults.get(k) != v)
-            lines.append(f"- `{label}`: HPPOConfig({changed})")
+        configs = {config_changes(c["config"]) for c in cells if c["label"] == label}
+        lines += [f"- `{label}`: {config}" for config in sorted(configs)]
         if len(configs) > 1:
             lines.append(f"  (the cells of `{label}` ran with {len(configs)} configurations; rerun in a new --out)")
     path = out / "defaults.md"

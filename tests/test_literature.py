@@ -22,5 +22,7 @@ def test_tiny_sweep_writes_cells_report_and_plot_and_resumes(tmp_path):
     report = (tmp_path / "benchmarks.md").read_text()
     assert "| hard_move | hppo | 1 | 1,024 |" in report and "| hard_move | pdqn | 1 | 1,024 |" in report
     assert "HyAR-TD3 0.93" in report and "CHDP 94.2%" in report  # the published figures beside the cells
+    rows = {line.split(" | ")[1]: line for line in report.splitlines() if line.startswith("| hard_move |")}
+    assert rows["hppo"].endswith("| HPPOConfig() |") and rows["pdqn"].endswith("| – |")  # what each trained with
     assert (out / "hard_move.png").stat().st_size > 0
     assert "2 cells, 2 already done, 0 to run" in _run(out)
