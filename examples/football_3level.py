@@ -7,7 +7,8 @@ ball {kick(power, direction), shoot {left, centre, right}}; the env masks the ba
 not kickable (info["action_masks"]), and hierac never samples a masked option. Seven heads, one critic;
 with ``conditioning: parent`` every child head also sees the one-hot of its parent's choice. It trains
 ``HPPOConfig()``; examples/quickstart.py trains the same tree with its heads in parallel (the paper's).
-Seed 0 won 99.6% greedy over 500 episodes (results/README.md, "Football3Level-v0").
+Seed 0 won 99.6% greedy over 500 episodes with the entropy floor of the defaults before (results/README.md,
+"Football3Level-v0").
 """
 
 from _common import train_and_evaluate

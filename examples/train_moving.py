@@ -6,9 +6,9 @@ Moving: ACCELERATE(power), TURN(direction) or BRAKE, to stop inside the target a
 the budget of hierac.table.TASKS["moving"] (1.5M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
-episode seeds): seeds 0 / 1 / 2 / 3 / 4 ended at 93.4 / 83.0 / 87.2 / 96.8 / 98.0% greedy and 99.0 / 98.6 /
-97.8 / 96.2 / 98.2% sampled success over 500 episodes (the paper's H-PPO: 90.45%), 3.2-3.5 min of training
-each, two at a time.
+episode seeds): seeds 0 / 1 / 2 ended at 80.6 / 83.6 / 78.0% greedy and 91.8 / 97.0 / 97.0% sampled success
+over 500 episodes (the paper's H-PPO: 90.45%), 3.5-3.6 min of training each, two at a time: the greedy policy
+trails the sampled one (results/README.md, "The paper's table").
 """
 
 from _common import train_and_evaluate
