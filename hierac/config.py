@@ -69,7 +69,7 @@ class HPPOConfig(BaseModel):
     )
     entropy_ceiling: tuple[float, float] | None = Field(
         (1.0, 1.0),
-        description="Discrete nodes: a ceiling on the mean normalised entropy, going linearly from the first value "
+        description="Discrete nodes: a ceiling on what pull_measure measures, going linearly from the first value "
         "to the second at entropy_ceiling_until, while target_entropy is the floor: the pull acts only "
         "outside [floor, ceiling] (a ceiling below the floor is the floor), so a node that explores more than "
         "the floor is left free. The default (1, 1) leaves the floor alone: a node is pulled up when it explores "
@@ -94,15 +94,16 @@ class HPPOConfig(BaseModel):
     entropy_pull: float = Field(
         10.0,
         ge=0,
-        description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the normalised entropy's distance "
-        "to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
+        description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the distance of what pull_measure "
+        "measures to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
     pull_measure: Literal["entropy", "least_option"] = Field(
         "least_option",
         description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
         "'least_option', its least likely open option's probability times the number of open options (1 for "
         "uniform, 0 when an option is never taken). A floor on the entropy can be met by mixing some options "
-        "while another is never tried; a floor on the least option keeps every option tried.",
+        "while another is never tried; a floor f on the least option keeps every option's probability at least "
+        "f over the number of open options.",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

@@ -100,7 +100,7 @@ def hppo_loss(
     band: tuple[float, float] | None = None,
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
-    the (floor, ceiling) of normalised entropy the discrete nodes are pulled into (None: no pull)."""
+    the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
     least_option = config.pull_measure == "least_option"
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option)
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
@@ -182,7 +182,7 @@ def entropy_weights(config: HPPOConfig, node_names: list[str], progress: float =
 
 
 def entropy_band(config: HPPOConfig, progress: float = 0.0) -> tuple[float, float] | None:
-    """The (floor, ceiling) of normalised entropy the discrete nodes are pulled into after ``progress`` (a
+    """The (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into after ``progress`` (a
     fraction) of training: each goes linearly from its schedule's first value (``target_entropy``,
     ``entropy_ceiling``) at the start to its second at ``target_entropy_until`` (the ceiling: at
     ``entropy_ceiling_until`` where that is set), held there; the ceiling is
