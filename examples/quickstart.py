@@ -9,13 +9,14 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mode of every
 parameter's distribution) then plays 500 episodes.
 
-Measured with the README's first command from a fresh clone of c65b3e0 (seed 0, an otherwise idle 2-core
-machine): 1M env steps in 224 s, then 99.4% greedy success over 500 episodes; the policy sampled as it trained
-wins 100.0% (a fresh clone of 973f6c6, with a training run beside it: 99.8% and 99.0%). With (64, 64) hidden
-layers, the default up to commit 664c8ec, a fresh clone of 5e2771b won 99.8% and 99.2%; on the tree with
-Gaussian directions, as the tree was up to commit 4cf8f72, the same seed won 96.6% greedy, and 55.8% without
-the cap on the Gaussian std as well (`results/tuning.md`, "The greedy gap of the main job"). Runs on other
-machines, or with other BLAS threads, differ in the last bits of their floats, and so in their figures.
+Measured with the README's first command from a fresh clone of 72ff04f (seed 0, a 2-core machine with one
+training run beside it): 1M env steps in 311 s, then 99.8% greedy success over 500 episodes; the policy sampled
+as it trained wins 98.6%. With the entropy floor of the defaults before, a fresh clone of c65b3e0 won 99.4% and
+100.0% (224 s, an otherwise idle machine). With (64, 64) hidden layers, the default up to commit 664c8ec, a
+fresh clone of 5e2771b won 99.8% and 99.2%; on the tree with Gaussian directions, as the tree was up to commit
+4cf8f72, the same seed won 96.6% greedy, and 55.8% without the cap on the Gaussian std as well
+(`results/tuning.md`, "The greedy gap of the main job"). Runs on other machines, or with other BLAS threads,
+differ in the last bits of their floats, and so in their figures.
 
 The run folder ``runs/quickstart`` gets the tree, config, metrics.csv, checkpoints and the agent.
 """
