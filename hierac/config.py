@@ -194,8 +194,9 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
     the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
     pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end."""
-    before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None}
-    return {**before, "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0, **fields}
+    before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None,
+              "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0}  # fmt: skip
+    return {**before, **fields}
 
 
 def config_changes(fields: dict[str, Any]) -> str:
