@@ -3,12 +3,12 @@
     python examples/train_moving.py [--steps N --seed S --episodes E --out DIR]
 
 Moving: ACCELERATE(power), TURN(direction) or BRAKE, to stop inside the target area. ``HPPOConfig()`` and
-the budget of hierac.table.TASKS["moving"] (1.5M env steps).
+the budget of hierac.table.TASKS["moving"] (2M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
-episode seeds): seeds 0 / 1 / 2 ended at 80.6 / 83.6 / 78.0% greedy and 91.8 / 97.0 / 97.0% sampled success
-over 500 episodes (the paper's H-PPO: 90.45%), 3.5-3.6 min of training each, two at a time: the greedy policy
-trails the sampled one (results/README.md, "The paper's table").
+episode seeds): seeds 0 / 1 / 2 ended at 93.0 / 95.4 / 95.0% greedy and 94.4 / 94.6 / 97.4% sampled success
+over 500 episodes (the paper's H-PPO: 90.45%), 2.2-2.7 min of training each, two at a time
+(results/README.md, "The paper's table").
 """
 
 from _common import train_and_evaluate

@@ -62,7 +62,7 @@ BASELINE_TABLE = {"n_envs": 32, "train_freq": 32}
 TASKS: dict[str, Task] = {  # H-PPO trains HPPOConfig() on the bundled trees
     "catching_point": Task("hierac_envs/CatchingPoint-v0", "catching_point", 1_000_000,
                            paper={"hppo": 96.32, "pdqn": 82.52, "dqn": 6.13}),
-    "moving": Task("hierac_envs/Moving-v0", "moving", 1_500_000, paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
+    "moving": Task("hierac_envs/Moving-v0", "moving", 2_000_000, paper={"hppo": 90.45, "pdqn": 1.56, "dqn": 0.00}),
     "chase_attack": Task("hierac_envs/ChaseAttack-v0", "chase_attack", 1_000_000,
                          paper={"hppo": 99.98, "pdqn": 99.85, "dqn": 99.91}),
     "half_field_football": Task("hierac_envs/HalfFieldFootball-v0", "half_field_football", 3_000_000,
