@@ -19,6 +19,8 @@ each node with a head, the policy that samples at that node and takes the mode e
 whose sampling wins back the sampled policy's success is the one whose greedy choice fails::
 
     python benchmarks/greedy_failures.py runs/quickstart/agent.pt hierac_envs/Football3Level-v0 --by-node
+    python benchmarks/probe.py deep_tree --seed 1 --save /tmp/deep_tree1.pt
+    python benchmarks/greedy_failures.py /tmp/deep_tree1.pt hierac_synthetic/DeepTree-v0 --by-node
 """
 
 import argparse
@@ -26,6 +28,7 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+import hierac.synthetic  # noqa: F401  (registers the suite's synthetic tasks, hierac_synthetic/...)
 import hierac_envs  # noqa: F401  (registers the bundled tasks)
 from hierac import Agent, load_agent
 from hierac.observations import batch_of_one

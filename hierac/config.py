@@ -65,7 +65,8 @@ class HPPOConfig(BaseModel):
         description="Discrete nodes: the target of what pull_measure measures (1 for uniform), that each is pulled "
         "toward, going linearly from the first value at the start of training to the second at "
         "target_entropy_until, held from there: by default a stiff floor from 0.8 to 0 by half the run on the "
-        "least likely open option, so every option is tried until the task takes off. None: no pull.",
+        "least likely open option (on a log scale, pull_measure), so every option is tried until the task takes "
+        "off. None: no pull.",
     )
     entropy_ceiling: tuple[float, float] | None = Field(
         (1.0, 1.0),
@@ -97,13 +98,17 @@ class HPPOConfig(BaseModel):
         description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the distance of what pull_measure "
         "measures to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
-    pull_measure: Literal["entropy", "least_option"] = Field(
-        "least_option",
+    pull_measure: Literal["entropy", "least_option", "least_option_log"] = Field(
+        "least_option_log",
         description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
         "'least_option', its least likely open option's probability times the number of open options (1 for "
         "uniform, 0 when an option is never taken). A floor on the entropy can be met by mixing some options "
         "while another is never tried; a floor f on the least option keeps every option's probability at least "
-        "f over the number of open options.",
+        "f over the number of open options, so that an f-part of the node's probability is uniform whatever its "
+        "number of options. 'least_option_log', the default: log k / -log p_min for k open options and the "
+        "least likely one's probability p_min, the least option on the log scale of the normalised entropy (1 for "
+        "uniform): a floor f keeps p_min at least k^(-1/f), every option still tried, but a node of 256 options "
+        "is held 25% uniform by the floor 0.8 where one of 3 is held 76% (results/tuning.md).",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

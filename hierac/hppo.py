@@ -9,13 +9,15 @@ number of options open, so 1 is uniform for any number of options) toward the ta
 ``target_entropy``, or with ``entropy_ceiling`` into the band from that target (the floor ``lo``) to the
 ceiling ``hi``; without a ceiling ``lo = hi``. With ``pull_measure: least_option``, ``h_d`` is instead the mean
 of k times the least likely open option's probability (k options open; 1 for uniform too), so that a floor
-keeps every option tried rather than only the entropy up. A fixed weight on the raw entropy means different things for
-nodes of 2 and of 20 options and at different points of training; the target says how random each discrete
-choice should be. The defaults make it a stiff floor alone on the least option, from 0.8 down to 0 by half the
-run: every option is tried until the task takes off; from there an entropy penalty (``late_ent_coef`` -0.02
-from ``ent_stop_frac`` 0.5) sharpens the policy into the greedy one an agent is judged by. A floor on the
-entropy instead can be met by mixing two options while a third, the one the task needs at its end, is never
-tried (``results/tuning.md``, "Why Moving does not take off").
+keeps every option tried rather than only the entropy up; with ``least_option_log``, the default, it is the
+mean of ``log k / -log p_min``, the same least option on the entropy's log scale, so that a floor holds a node
+of many options (a flat tree of 2^n actions) less uniform than one of few. A fixed weight on the raw entropy
+means different things for nodes of 2 and of 20 options and at different points of training; the target says
+how random each discrete choice should be. The defaults make it a stiff floor alone on the least option, from
+0.8 down to 0 by half the run: every option is tried until the task takes off; from there an entropy penalty
+(``late_ent_coef`` -0.02 from ``ent_stop_frac`` 0.5) sharpens the policy into the greedy one an agent is judged
+by. A floor on the entropy instead can be met by mixing two options while a third, the one the task needs at
+its end, is never tried (``results/tuning.md``, "Why Moving does not take off").
 """
 
 from __future__ import annotations
@@ -101,7 +103,7 @@ def hppo_loss(
 ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
-    least_option = config.pull_measure == "least_option"
+    least_option = config.pull_measure != "entropy"
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option)
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
@@ -146,7 +148,10 @@ def hppo_loss(
     norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
     measure = norm_entropy
     if out.least_option is not None:
-        measure = (out.least_option * choosing).sum(0) / n_choosing.clamp(min=1)
+        least = out.least_option  # k p_min
+        if config.pull_measure == "least_option_log":  # log k / -log p_min, on the normalised entropy's log scale
+            least = log_size / (log_size - least.clamp(min=1e-30).log()).clamp(min=1e-8)
+        measure = (least * choosing).sum(0) / n_choosing.clamp(min=1)
     if band is not None:
         pulled = n_choosing > 0
         floor, ceiling = band

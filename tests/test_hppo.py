@@ -171,8 +171,26 @@ def _pull_on_a_starved_option(**config):
 
 def test_a_floor_on_the_least_option_lifts_an_option_that_an_entropy_floor_leaves_starved():
     assert (_pull_on_a_starved_option(pull_measure="entropy") == 0).all()  # the entropy is above the floor: no pull
-    pull = _pull_on_a_starved_option(pull_measure="least_option")
-    assert pull[2] < 0, pull  # gradient descent raises the starved option's logit
+    for measure in ("least_option", "least_option_log"):
+        pull = _pull_on_a_starved_option(pull_measure=measure)
+        assert pull[2] < 0, (measure, pull)  # gradient descent raises the starved option's logit
+
+
+def test_the_log_least_option_is_log_k_over_the_least_options_surprisal():
+    trainer = _trainer(pull_measure="least_option_log", target_entropy=(0.5, 0.5))
+    root = trainer.policy.heads["action"]
+    names = [info.name for info in trainer.policy.tree.head_nodes]
+    for bias in ([0.0, 0.0, 0.0], [1.0, 2.0, -3.0]):
+        with torch.no_grad():
+            root.logits.weight.zero_()
+            root.logits.bias.copy_(torch.tensor(bias))
+        batch = trainer.collect()
+        weights, band = hppo.entropy_weights(trainer.config, names), hppo.entropy_band(trainer.config)
+        _, diagnostics = hppo.hppo_loss(trainer.policy, batch, trainer.config, weights, band)
+        least = torch.softmax(torch.tensor(bias), -1).min()
+        expected = np.log(3) / -least.log()  # 1 for uniform
+        np.testing.assert_allclose(diagnostics["least_option"][names.index("action")], expected, rtol=1e-5)
+    trainer.close()
 
 
 def test_least_option_is_one_for_uniform_and_counts_only_open_options():

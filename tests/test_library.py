@@ -48,7 +48,7 @@ def test_an_agent_saved_before_a_field_existed_loads_with_what_it_trained_with()
         del state["config"][key]
     config = type(agent).from_state_dict(state).config
     assert (config.pull_measure, config.ent_stop_frac, config.late_ent_coef) == ("entropy", 1.0, 0.0)
-    assert hierac.HPPOConfig().pull_measure == "least_option"
+    assert hierac.HPPOConfig().pull_measure == "least_option_log"
 
 
 def test_a_codec_without_its_own_name_is_refused_before_training():
