@@ -7,7 +7,7 @@ the budget of hierac.table.TASKS["catching_point"] (1M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
 episode seeds): seeds 0 / 1 / 2 ended at 100% greedy and 100% sampled success over 500 episodes (the paper's
-H-PPO: 96.32%), 1.1-1.2 min of training each, two at a time.
+H-PPO: 96.32%), 1.2 min of training each, two at a time.
 """
 
 from _common import train_and_evaluate

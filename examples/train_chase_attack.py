@@ -8,7 +8,7 @@ hierac.table.TASKS["chase_attack"] (1M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
 episode seeds): seeds 0 / 1 / 2 ended at 100% greedy and 100% sampled success over 500 episodes (the paper's
-H-PPO: 99.98%), 1.1 min of training each, two at a time. With Gaussian directions the mean must jump
+H-PPO: 99.98%), 1.3-1.4 min of training each, two at a time. With Gaussian directions the mean must jump
 across the seam at +-pi somewhere, and points the wrong way near the jump (results/tuning.md).
 """
 

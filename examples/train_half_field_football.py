@@ -7,8 +7,8 @@ periodic (von Mises heads). ``HPPOConfig()`` and the budget of hierac.table.TASK
 (3M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
-episode seeds): seeds 0 / 1 / 2 ended at 99.2 / 99.6 / 99.6% greedy and 97.6 / 94.2 / 97.0% sampled
-success over 500 episodes (the paper's H-PPO: 95.39%), 4.4-4.5 min of training each, two at a time.
+episode seeds): seeds 0 / 1 / 2 ended at 99.0 / 99.0 / 99.0% greedy and 94.8 / 94.0 / 98.0% sampled
+success over 500 episodes (the paper's H-PPO: 95.39%), 5.3-5.6 min of training each, two at a time.
 """
 
 from _common import train_and_evaluate

@@ -6,8 +6,8 @@ Moving: ACCELERATE(power), TURN(direction) or BRAKE, to stop inside the target a
 the budget of hierac.table.TASKS["moving"] (2M env steps).
 
 Measured: hierac.table's H-PPO cells train the same way (results/table.md; this script evaluates on other
-episode seeds): seeds 0 / 1 / 2 ended at 94.8 / 90.4 / 91.2% greedy and 96.4 / 93.4 / 96.4% sampled success
-over 500 episodes (the paper's H-PPO: 90.45%), 2.0-2.2 min of training each, two at a time
+episode seeds): seeds 0 / 1 / 2 ended at 97.6 / 96.6 / 96.2% greedy and 98.4 / 97.6 / 97.6% sampled success
+over 500 episodes (the paper's H-PPO: 90.45%), 2.3-2.4 min of training each, two at a time
 (results/README.md, "The paper's table").
 """
 

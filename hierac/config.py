@@ -139,7 +139,12 @@ class HPPOConfig(BaseModel):
         "parameter by about the learning rate per step, a layer's many weights move it far faster.",
     )
     min_std: float = Field(
-        0.01, gt=0, description="Floor of a Gaussian head's std (normalised space): exploration never collapses."
+        0.03,
+        gt=0,
+        description="Floor of a Gaussian head's std (normalised space, where the bounds are -1 and 1): exploration "
+        "never collapses, and the late penalty stops there. A clipped ratio lets an update move a Gaussian's mean "
+        "by about its std, so at 0.01 a mean carried off its targets crawls back, if at all; at 0.05 the samples "
+        "are too coarse for a task's most precise parameter (results/tuning.md).",
     )
     max_std: float | None = Field(
         1.0,

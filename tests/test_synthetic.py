@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+import hierac
 import hierac.synthetic as synthetic
 from hierac.tree import load_tree
 
@@ -52,3 +53,12 @@ def test_a_scripted_policy_always_wins_and_a_random_one_rarely(name):
     env = gym.make(f"hierac_synthetic/{synthetic.ENVS[name][0]}")
     env.action_space.seed(0)
     assert _success(name, lambda _, obs: env.action_space.sample()) < 0.2
+
+
+def test_the_defaults_learn_the_deep_tree_to_its_end():
+    """A seeded run of the suite's DeepTree cell (100k steps, ``HPPOConfig()``, seed 1: 100% greedy). With the
+    Gaussian std's floor at 0.01 the late entropy penalty sharpened a leaf past where its mean could follow its
+    targets, and this seed ended at 82.4% (results/tuning.md)."""
+    env = f"hierac_synthetic/{synthetic.ENVS['deep_tree'][0]}"
+    agent = hierac.train(load_tree(synthetic.TREES["deep_tree"]), env, total_steps=100_000, seed=1, verbose=0)
+    assert agent.evaluate(env, episodes=300, seed=10_001)["success_rate"] >= 0.95
