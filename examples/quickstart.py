@@ -9,10 +9,11 @@ action_trees/football_3level.yaml as shipped and the config ``HPPOConfig()``: no
 task. Training runs 1M env steps; the greedy policy (the most likely option at every level, the mode of every
 parameter's distribution) then plays 500 episodes.
 
-Measured with the README's first command from a fresh clone of 6aa2485 (seed 0, an unloaded 2-core machine):
-1M env steps in 108 s, then 98.0% greedy success over 500 episodes; the policy sampled as it trained wins 99.2%.
-With the least-option floor on a linear scale (the defaults before), a fresh clone of 72d516b won 99.2% and
-98.8%. With the entropy floor (the defaults before those), a fresh clone of c65b3e0 won 99.4% and
+Measured with the README's first command from a fresh clone of dbf02c8 (seed 0, a 2-core machine with one
+training run beside it): 1M env steps in 141 s, then 99.4% greedy success over 500 episodes; the policy sampled
+as it trained wins 98.8%. With the Gaussian std's floor at 0.01 (the defaults before), a fresh clone of 6aa2485
+won 98.0% and 99.2% (108 s, unloaded); with the least-option floor on a linear scale, a fresh clone of 72d516b
+won 99.2% and 98.8%. With the entropy floor (the defaults before those), a fresh clone of c65b3e0 won 99.4% and
 100.0% (224 s, an otherwise idle machine). With (64, 64) hidden layers, the default up to commit 664c8ec, a
 fresh clone of 5e2771b won 99.8% and 99.2%; on the tree with Gaussian directions, as the tree was up to commit
 4cf8f72, the same seed won 96.6% greedy, and 55.8% without the cap on the Gaussian std as well
