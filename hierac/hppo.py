@@ -137,7 +137,7 @@ def hppo_loss(
         v_loss_unclipped = torch.max(v_loss_unclipped, (v_clipped - mb.returns).pow(2))
     v_loss = 0.5 * (v_loss_unclipped * mb.valid).sum() / n
 
-    # entropy bonus, per node over its active steps
+    # entropy bonus, per node summed over its active steps and divided by the batch size, as the surrogate
     entropy = (out.entropy * weight).sum(0) / n  # (n_heads,)
     loss = pg_loss - (ent_coefs * entropy).sum() + config.vf_coef * v_loss
 
