@@ -52,6 +52,8 @@ SECTIONS = (
     (PLATFORM_X[2], WIDTH3, 0.0, 0.0),
 )
 NOISE_BLOCK = 512  # standard normals drawn from np_random at a time, consumed one per use in order
+PLAYER_NOISE_DT, ENEMY_NOISE_DT = PLAYER_NOISE * DT, ENEMY_NOISE * DT  # the frame loop's factors, in its order
+ENEMY_RANGE = tuple((PLATFORM_X[i], PLATFORM_X[i] + PLATFORM_W[i] - SIZE_X) for i in range(2))  # enemies' x bounds
 
 RUN, HOP, LEAP = 0, 1, 2  # option indices, in the order of action_trees/platform.yaml
 OPTION_NAMES = ("RUN", "HOP", "LEAP")
@@ -192,27 +194,25 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
             self.render()
         return self._observation(), (self._x - x_start) / TOTAL_WIDTH, terminal, False, self._info(success)
 
-    def _normal(self) -> float:
-        """The next standard normal of ``np_random``, in draw order."""
-        if not self._noise:
-            self._noise = self.np_random.standard_normal(NOISE_BLOCK).tolist()[::-1]
-        return self._noise.pop()
-
-    def _on_platform(self) -> bool:
-        """Whether the player stands on a platform: exactly at its top, its box overlapping it in x."""
-        return _on_platform(self._x, self._y)
+    def _refill_noise(self) -> None:
+        """Puts a block of ``np_random``'s standard normals behind those left; the frame loop pops from the end."""
+        self._noise[:0] = self.np_random.standard_normal(NOISE_BLOCK).tolist()[::-1]
 
     def _simulate(self, index: int, param: float) -> bool:
         """gym-platform's ``_update``, frame by frame, until the action is over; returns whether the episode ends.
 
         A RUN lasts 20 frames, a jump until the player stands on a platform again. The env spends nearly all its
-        time here (a random step takes about 70 frames), so each frame is written out over local variables:
-        the player's acceleration (gym-platform's Player.accelerate, jump_to on the ground), its move, the
-        update of the enemy of the platform the player is over (Enemy.update), then the collisions.
+        time here (a random step takes about 70 frames), so each frame is written out over local variables, with
+        gym-platform's float operations in its order: the player's acceleration (Player.accelerate, jump_to on
+        the ground), its move, the update of the enemy of the platform the player is over (Enemy.update), then
+        the collisions. A frame draws at most four normals, so the block is topped up once per frame.
         """
-        normal = self._normal
+        noise = self._noise
+        normal = noise.pop
         x, y, vx, vy = self._x, self._y, self._vx, self._vy
         enemy_x, enemy_dx = self._enemy_x, self._enemy_dx
+        run = index == RUN
+        run_ax = min(max(param / DT, -MAX_DDX), MAX_DDX)
         dy0 = HOP_DY if index == HOP else LEAP_DY
         time_left = RUN_FRAMES_TIME
         frames = 0
@@ -220,41 +220,52 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
         on_ground = _on_platform(x, y)
         while not terminal:
             frames += 1
+            if len(noise) < 4:
+                self._refill_noise()
             if not on_ground:
                 ax, ay = 0.0, -GRAVITY
-            elif index == RUN:
-                ax, ay = min(max(param / DT, -MAX_DDX), MAX_DDX), 0.0
+            elif run:
+                ax, ay = run_ax, 0.0
             else:  # jump_to: the speeds that reach ``param`` on landing, less the (negative) jump noise
                 dx0 = min(max(param / (2.0 * dy0 / GRAVITY + 1.0) - vx, -MAX_DDX), MAX_DY - dy0)
                 noise_x = -abs(JUMP_DEV * normal())
                 noise_y = -abs(JUMP_DEV * normal())
                 ax = min(max((dx0 + noise_x) / DT, -MAX_DDX), MAX_DDX)
                 ay = min(max((dy0 + noise_y) / DT, -MAX_DDY), MAX_DDY)
-            vx = _clip(vx + ax * DT - abs(PLAYER_NOISE * DT * normal()), 0.0, MAX_DX)  # Player's clip, then >= 0
-            vy = _clip(vy + ay * DT, -MAX_DY, MAX_DY)
+            vx = vx + ax * DT - abs(PLAYER_NOISE_DT * normal())
+            vx = 0.0 if vx < 0.0 else (MAX_DX if vx > MAX_DX else vx)  # Player's clip, then >= 0
+            vy += ay * DT
+            vy = -MAX_DY if vy < -MAX_DY else (MAX_DY if vy > MAX_DY else vy)
             if on_ground:
                 vx = min(max(vx, 0.0), MAX_DX_ON)
             enemy = 1 if x > PLATFORM_X[1] else 0  # the enemy that moves is chosen before the player moves
-            x = _clip(x + vx * DT, 0.0, TOTAL_WIDTH)
+            x += vx * DT
+            x = 0.0 if x < 0.0 else (TOTAL_WIDTH if x > TOTAL_WIDTH else x)
             y += vy * DT
             vx *= VELOCITY_DECAY
-            left, right = PLATFORM_X[enemy], PLATFORM_X[enemy] + PLATFORM_W[enemy] - SIZE_X
+            left, right = ENEMY_RANGE[enemy]
             ex, edx = enemy_x[enemy], enemy_dx[enemy]
             if not left < ex < right:  # turn at the platform's ends
                 edx = -edx
-            edx = _clip(edx + ENEMY_NOISE * DT * normal(), -ENEMY_SPEED, ENEMY_SPEED)
-            enemy_dx[enemy], enemy_x[enemy] = edx, _clip(ex + edx * DT, left, right)
+            edx += ENEMY_NOISE_DT * normal()
+            edx = -ENEMY_SPEED if edx < -ENEMY_SPEED else (ENEMY_SPEED if edx > ENEMY_SPEED else edx)
+            ex += edx * DT
+            enemy_dx[enemy], enemy_x[enemy] = edx, (left if ex < left else (right if ex > right else ex))
             if -SIZE_Y < y < PLATFORM_HEIGHT:  # the player's box may overlap a platform
                 for left, width in zip(PLATFORM_X, PLATFORM_W, strict=True):
                     if _overlap(x, y, left, 0.0, width, PLATFORM_HEIGHT):
                         x, y, vy = _decollide(x, y, vy, left, width)
                         vx = 0.0
             terminal = y < PLATFORM_HEIGHT or x >= TOTAL_WIDTH  # fallen, or at the goal
-            if not terminal and y < PLATFORM_HEIGHT + SIZE_Y:  # low enough to touch an enemy
-                for ex in enemy_x:
-                    terminal = terminal or _overlap(x, y, ex, PLATFORM_HEIGHT, SIZE_X, SIZE_Y)
-            on_ground = _on_platform(x, y)
-            if index == RUN:
+            if not terminal and y < PLATFORM_HEIGHT + SIZE_Y:  # low enough to touch an enemy, whose y overlaps
+                ex0, ex1 = enemy_x
+                terminal = ex0 - SIZE_X < x < ex0 + SIZE_X or ex1 - SIZE_X < x < ex1 + SIZE_X
+            on_ground = y == PLATFORM_HEIGHT and (
+                -SIZE_X <= x - PLATFORM_X[0] <= WIDTH1
+                or -SIZE_X <= x - PLATFORM_X[1] <= WIDTH2
+                or -SIZE_X <= x - PLATFORM_X[2] <= WIDTH3
+            )
+            if run:
                 time_left -= DT
                 if not time_left > 0:
                     break
@@ -293,11 +304,6 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
         canvas.text((16, 8), label, TEXT_RGB, scale=2)
         canvas.text((16, 28), f"X {self._x:.0f}  FRAMES {self._frames}", TEXT_RGB, scale=2)
         return canvas.to_array()
-
-
-def _clip(value: float, low: float, high: float) -> float:
-    """``min(max(value, low), high)``, as comparisons (cheaper than the two calls in the frame loop)."""
-    return low if value < low else (high if value > high else value)
 
 
 def _on_platform(x: float, y: float) -> bool:

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from replay import load_runs, replay
 
-from hierac_envs.platform import HOP, LEAP, PLATFORM_HEIGHT, RUN, PlatformEnv
+from hierac_envs.platform import HOP, LEAP, PLATFORM_HEIGHT, RUN, PlatformEnv, _on_platform
 
 ENV_ID = "hierac_envs/Platform-v0"
 RUNS = load_runs("platform")
@@ -62,7 +62,7 @@ def test_a_jump_lasts_until_the_player_lands(option: int) -> None:
     env.reset(seed=0)
     env._x = 990.0  # on the third platform, which has no enemy
     (_, frames), _, terminated, _, _ = env.step((option, np.array([20.0], np.float32)))
-    assert not terminated and env._y == PLATFORM_HEIGHT and env._on_platform()
+    assert not terminated and env._y == PLATFORM_HEIGHT and _on_platform(env._x, env._y)
     assert frames == pytest.approx(2 * (35.0 if option == HOP else 25.0) / 0.49, abs=3)
 
 
