@@ -165,7 +165,7 @@ def hppo_loss(
             "pg_loss": pg_loss.detach(),
             "v_loss": v_loss.detach(),
             "loss": loss.detach(),
-            "entropy": entropy.detach(),
+            "entropy": (out.entropy * weight).sum(0) / n_active,  # the node's own, over its active steps
             "norm_entropy": norm_entropy.detach(),  # 0 for continuous nodes
             **({"least_option": measure.detach()} if least_option else {}),
             "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_heads,)
@@ -214,10 +214,11 @@ def update(
 ) -> dict[str, float]:
     """Epochs of minibatch updates over one rollout, ``progress`` (a fraction) into training, which sets the
     entropy weights (:func:`entropy_weights`) and band (:func:`entropy_band`). Returns diagnostics averaged
-    over minibatches, per node under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>``,
-    ``norm_entropy/<node>``, ``ent_coef/<node>``, and ``entropy_target`` and ``entropy_ceiling`` (the band's
-    floor and ceiling; NaN: no pull), plus the first minibatch's ``first_ratio_max_dev`` (0 up to rounding: a
-    buffer or log-prob bug shows here)."""
+    over minibatches, per node under ``approx_kl/<node>``, ``clipfrac/<node>``, ``entropy/<node>`` (its mean
+    entropy over the steps it was active, not the loss term's share of the batch), ``norm_entropy/<node>``,
+    ``ent_coef/<node>``, and ``entropy_target`` and ``entropy_ceiling`` (the band's floor and ceiling; NaN: no
+    pull), plus the first minibatch's ``first_ratio_max_dev`` (0 up to rounding: a buffer or log-prob bug shows
+    here)."""
     names = [info.name for info in policy.tree.head_nodes]
     ent_coefs = entropy_weights(config, names, progress)
     band = entropy_band(config, progress)

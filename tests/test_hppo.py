@@ -271,6 +271,21 @@ def test_inactive_nodes_get_no_gradient_and_never_enter_a_ratio():
     trainer.close()
 
 
+def test_the_entropy_diagnostic_is_each_nodes_own_over_its_active_steps():
+    trainer = _trainer()
+    batch = trainer.collect()
+    ent = torch.zeros(len(trainer.policy.tree.nodes))
+    _, diag = hppo.hppo_loss(trainer.policy, batch, trainer.config, ent)
+    active = trainer.policy(batch.obs, batch.masks, batch.discrete, batch.continuous).active
+    pick = trainer.policy.layout.tree.node_index["pick"]
+    assert 0 < active[:, pick].float().mean() < 1  # a node on only part of the batch
+    _, own = hppo.hppo_loss(trainer.policy, batch.select(torch.nonzero(active[:, pick]).squeeze(-1)),
+                            trainer.config, ent)  # fmt: skip
+    # the same on the whole batch as on the node's steps alone: not scaled by the node's share of the batch
+    torch.testing.assert_close(diag["entropy"][pick], own["entropy"][pick])
+    trainer.close()
+
+
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
 
 
