@@ -21,6 +21,13 @@ whose sampling wins back the sampled policy's success is the one whose greedy ch
     python benchmarks/greedy_failures.py runs/quickstart/agent.pt hierac_envs/Football3Level-v0 --by-node
     python benchmarks/probe.py deep_tree --seed 1 --save /tmp/deep_tree1.pt
     python benchmarks/greedy_failures.py /tmp/deep_tree1.pt hierac_synthetic/DeepTree-v0 --by-node
+
+With ``--by-start FEATURE``, it also prints the greedy success over bins of one feature of the episodes' first
+observations (an index into the flattened observation, ``gymnasium.spaces.flatten``), with each bin's most
+frequent first root option: whether the policy has learnt a plan from some start states and not from others::
+
+    python benchmarks/probe.py goal --steps 1000000 --episodes 500 --save /tmp/goal0.pt
+    python benchmarks/greedy_failures.py /tmp/goal0.pt hierac_envs/Goal-v0 --by-start 1   # the player's y
 """
 
 import argparse
@@ -43,6 +50,9 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=4000, help="sampled actions per final observation")
     parser.add_argument("--stall", type=int, default=20, help="repeated steps that make a stall")
     parser.add_argument("--by-node", action="store_true", help="success with each node sampled, the rest greedy")
+    parser.add_argument("--by-start", type=int, metavar="FEATURE",
+                        help="greedy success over bins of this feature of the flattened first observation")
+    parser.add_argument("--bins", type=int, default=10, help="bins of --by-start (default 10)")  # fmt: skip
     args = parser.parse_args()
     agent = load_agent(args.agent)
     if args.by_node:
@@ -54,8 +64,10 @@ def main() -> None:
     shares = np.zeros(len(names))  # root options over every greedy step
     params = Spread(agent)
     other = []  # at each stall: the sampled probability of leaving the stalled option
+    starts = []  # (feature --by-start of the first observation, success, first root option)
     for episode in range(args.episodes):
         obs, info = env.reset(seed=args.seed + episode)
+        first = obs
         options = []
         done = False
         while not done:
@@ -65,6 +77,9 @@ def main() -> None:
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
         shares += np.bincount(options, minlength=len(names))
+        if args.by_start is not None:
+            feature = gym.spaces.flatten(env.observation_space, first)[args.by_start]
+            starts.append((float(feature), bool(info.get("success")), options[0]))
         if info.get("success"):
             continue
         failures += 1
@@ -83,6 +98,24 @@ def main() -> None:
     shares /= shares.sum()
     print("root options over every greedy step: " + ", ".join(f"{n} {p:.2f}" for n, p in zip(names, shares)))
     params.report()
+    if starts:
+        by_start(starts, args.by_start, args.bins, names)
+
+
+def by_start(starts: list[tuple[float, bool, int]], feature: int, bins: int, names: list[str]) -> None:
+    """Greedy success and the most frequent first root option per equal-width bin of the start feature."""
+    values = np.array([v for v, _, _ in starts])
+    edges = np.linspace(values.min(), values.max(), bins + 1)
+    index = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, bins - 1)
+    print(f"greedy success by feature {feature} of the first observation:")
+    for b in range(bins):
+        rows = [start for start, i in zip(starts, index) if i == b]
+        if not rows:
+            continue
+        success = np.mean([s for _, s, _ in rows])
+        first = np.bincount([o for _, _, o in rows], minlength=len(names))
+        print(f"  [{edges[b]:.3g}, {edges[b + 1]:.3g}]: {len(rows)} episodes, success {success:.2f}, first option "
+              f"{names[int(first.argmax())]} ({first.max() / len(rows):.2f})")  # fmt: skip
 
 
 def by_node(agent: Agent, env_id: str, episodes: int, seed: int) -> None:
