@@ -50,9 +50,9 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=4000, help="sampled actions per final observation")
     parser.add_argument("--stall", type=int, default=20, help="repeated steps that make a stall")
     parser.add_argument("--by-node", action="store_true", help="success with each node sampled, the rest greedy")
-    parser.add_argument("--by-start", type=int, metavar="FEATURE",
-                        help="greedy success over bins of this feature of the flattened first observation")
-    parser.add_argument("--bins", type=int, default=10, help="bins of --by-start (default 10)")  # fmt: skip
+    parser.add_argument("--by-start", type=int, metavar="FEATURE", help="greedy success over bins of this feature "
+                        "of the flattened first observation")  # fmt: skip
+    parser.add_argument("--bins", type=int, default=10, help="bins of --by-start (default 10)")
     args = parser.parse_args()
     agent = load_agent(args.agent)
     if args.by_node:
