@@ -260,6 +260,7 @@ class PlatformEnv(CanvasRenderMixin, gym.Env):
             if not terminal and y < PLATFORM_HEIGHT + SIZE_Y:  # low enough to touch an enemy, whose y overlaps
                 ex0, ex1 = enemy_x
                 terminal = ex0 - SIZE_X < x < ex0 + SIZE_X or ex1 - SIZE_X < x < ex1 + SIZE_X
+            # _on_platform written out: most frames run on the ground, where the call costs about a tenth
             on_ground = y == PLATFORM_HEIGHT and (
                 -SIZE_X <= x - PLATFORM_X[0] <= WIDTH1
                 or -SIZE_X <= x - PLATFORM_X[1] <= WIDTH2

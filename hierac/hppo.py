@@ -138,8 +138,8 @@ def hppo_loss(
     v_loss = 0.5 * (v_loss_unclipped * mb.valid).sum() / n
 
     # entropy bonus, per node summed over its active steps and divided by the batch size, as the surrogate
-    entropy = (out.entropy * weight).sum(0) / n  # (n_heads,)
-    loss = pg_loss - (ent_coefs * entropy).sum() + config.vf_coef * v_loss
+    entropy_sum = (out.entropy * weight).sum(0)  # (n_heads,)
+    loss = pg_loss - (ent_coefs * (entropy_sum / n)).sum() + config.vf_coef * v_loss
 
     # entropy pull, per discrete node over its active steps with a choice (two or more options open)
     log_size = open_log_sizes(policy, mb.masks)
@@ -165,7 +165,7 @@ def hppo_loss(
             "pg_loss": pg_loss.detach(),
             "v_loss": v_loss.detach(),
             "loss": loss.detach(),
-            "entropy": (out.entropy * weight).sum(0) / n_active,  # the node's own, over its active steps
+            "entropy": entropy_sum.detach() / n_active,  # the node's own, over its active steps
             "norm_entropy": norm_entropy.detach(),  # 0 for continuous nodes
             **({"least_option": measure.detach()} if least_option else {}),
             "approx_kl": (deviation - logratio).sum(0) / n_active,  # (n_heads,)
