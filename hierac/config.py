@@ -152,6 +152,15 @@ class HPPOConfig(BaseModel):
         description="Cap of a Gaussian head's std (normalised space, where the bounds are -1 and 1); None: no cap. "
         "Past it, samples pile up at both bounds while the greedy action, the mean, lies between them.",
     )
+    mean_bound_coef: float = Field(
+        0.0,
+        ge=0,
+        description="Weight of a penalty on Gaussian means past their bounds (the squared distance outside "
+        "[-1, 1] in the normalised space, over the node's active steps): every sample of a mean past a bound is "
+        "clipped onto it, so they carry no signal back inside and the mean drifts on. 0, the default: none; at 1 "
+        "Goal at 1M steps doubles its success, but a mean whose task wants it on the bound sends half its samples "
+        "inside, and Platform and Half Field Football each lose a seed (results/tuning.md).",
+    )
     # runtime
     torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
 
@@ -203,9 +212,11 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     saved config without ``state_std`` predates it, and its Gaussian heads had one log-std parameter; one
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
     the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
-    pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end."""
+    pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end, one without
+    ``mean_bound_coef`` with no penalty on Gaussian means past their bounds."""
     before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None,
-              "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0}  # fmt: skip
+              "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0,
+              "mean_bound_coef": 0.0}  # fmt: skip
     return {**before, **fields}
 
 

@@ -119,6 +119,12 @@ def gaussian_terms(
     return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
 
 
+def bound_excess(mean: torch.Tensor) -> torch.Tensor:
+    """How far a Gaussian's means lie past the bounds (-1 and 1 in the normalised space): the squared distance
+    outside them, summed over the last dimension (0 inside)."""
+    return (mean.abs() - 1.0).clamp(min=0).pow(2).sum(-1)
+
+
 class GaussianHead(Head):
     """Diagonal Gaussian over ``size`` parameters in the normalised [-1, 1] space. Its log-std is a learned
     vector (state-independent), or with ``config.state_std`` a linear function of the state; either way it is
@@ -227,6 +233,10 @@ class ContinuousHead(Head):
         self.periodic = [i for i, name in enumerate(names) if name in node.periodic]
         self.gaussian = GaussianHead(in_dim, len(self.linear), config) if self.linear else None
         self.von_mises = VonMisesHead(in_dim, len(self.periodic)) if self.periodic else None
+
+    def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
+        """(B,) :func:`bound_excess` of the Gaussian part's means (0 with none: a von Mises has no bounds)."""
+        return x.new_zeros(x.shape[0]) if self.gaussian is None else bound_excess(self.gaussian.mean(x))
 
     def _parts(self) -> list[tuple[list[int], Head]]:
         parts = ((self.linear, self.gaussian), (self.periodic, self.von_mises))

@@ -18,6 +18,11 @@ how random each discrete choice should be. The defaults make it a stiff floor al
 (``late_ent_coef`` -0.02 from ``ent_stop_frac`` 0.5) sharpens the policy into the greedy one an agent is judged
 by. A floor on the entropy instead can be met by mixing two options while a third, the one the task needs at
 its end, is never tried (``results/tuning.md``, "Why Moving does not take off").
+
+With ``mean_bound_coef`` c > 0 the loss also has ``c * sum_g excess_g``, ``excess_g`` the squared distance of
+Gaussian node g's means past their bounds, summed over g's active steps and divided by the batch size as the
+surrogate: the codec clips every sample of a mean past a bound onto the bound, so those samples all do the same
+and carry no gradient back inside, and the mean would drift on.
 """
 
 from __future__ import annotations
@@ -104,7 +109,8 @@ def hppo_loss(
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
     least_option = config.pull_measure != "entropy"
-    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option)
+    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option,
+                 excess=config.mean_bound_coef > 0)  # fmt: skip
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
     n = mb.valid.sum().clamp(min=1)
@@ -140,6 +146,8 @@ def hppo_loss(
     # entropy bonus, per node summed over its active steps and divided by the batch size, as the surrogate
     entropy_sum = (out.entropy * weight).sum(0)  # (n_heads,)
     loss = pg_loss - (ent_coefs * (entropy_sum / n)).sum() + config.vf_coef * v_loss
+    if out.excess is not None:
+        loss = loss + config.mean_bound_coef * (out.excess * weight).sum() / n
 
     # entropy pull, per discrete node over its active steps with a choice (two or more options open)
     log_size = open_log_sizes(policy, mb.masks)

@@ -11,7 +11,7 @@ import torch
 from torch import nn
 
 from hierac.config import HPPOConfig
-from hierac.heads import HEADS, CategoricalHead, ContinuousHead, GaussianHead, Head, gaussian_terms
+from hierac.heads import HEADS, CategoricalHead, ContinuousHead, GaussianHead, Head, bound_excess, gaussian_terms
 from hierac.nn import MLP, init_layer
 from hierac.spaces import Layout
 from hierac.tree import ActionTree
@@ -29,6 +29,9 @@ class PolicyOutput(NamedTuple):
     # (B, n_heads): a discrete node's least open option's probability times the number open, 0 elsewhere; None
     # when not asked for
     least_option: torch.Tensor | None = None
+    # (B, n_heads): a continuous node's Gaussian means past their bounds (heads.bound_excess), 0 elsewhere; None
+    # when not asked for
+    excess: torch.Tensor | None = None
 
 
 class _Group(NamedTuple):
@@ -114,9 +117,9 @@ class HybridActorCritic(nn.Module):
         continuous: torch.Tensor,
         active: torch.Tensor,
         entropy: bool,
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]:
-        """``(rows, head positions, log_prob, entropy)`` of a group's heads on the rows where one of them is on
-        the path: each row's own head, its weights gathered, in one batched product."""
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor]:
+        """``(rows, head positions, log_prob, entropy, bound excess)`` of a group's heads on the rows where one of
+        them is on the path: each row's own head, its weights gathered, in one batched product."""
         member = group.of_option[discrete[:, group.parent_column]]  # (B,) -1: another option was chosen
         rows = (active[:, group.parent_position] & (member >= 0)).nonzero().squeeze(-1)
         member = member[rows]
@@ -138,7 +141,7 @@ class HybridActorCritic(nn.Module):
             log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]
         log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].log_std_range, entropy)
-        return rows, group.positions[member], log_prob, ent
+        return rows, group.positions[member], log_prob, ent, bound_excess(mean)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """V(s), shape (B,)."""
@@ -153,6 +156,7 @@ class HybridActorCritic(nn.Module):
         continuous: torch.Tensor,
         entropy: bool = True,
         least_option: bool = False,
+        excess: bool = False,
     ) -> PolicyOutput:
         """Evaluate the given actions: every node's log-probability (and entropy), the executed path, V(s).
 
@@ -163,15 +167,17 @@ class HybridActorCritic(nn.Module):
             continuous: (B, n_continuous) raw samples in the normalised space (the actor's output).
             entropy: compute the entropies (``PolicyOutput.entropy`` is None otherwise).
             least_option: compute ``PolicyOutput.least_option`` (None otherwise).
+            excess: compute ``PolicyOutput.excess`` (None otherwise).
         """
         layout = self.layout
         features = self.encoder(obs)  # (B, enc_dim)
         active = self.active(discrete)
         idle = (~active.any(0)).tolist()
         zeros = features.new_zeros(obs.shape[0])
-        log_probs, entropies, least = [], [], []
+        log_probs, entropies, least, excesses = [], [], [], []
         for column, info in enumerate(layout.head_nodes):
             least.append(zeros)
+            excesses.append(zeros)
             if idle[column] or column in self.grouped:  # on no row's path: its terms are weighted 0
                 log_probs.append(zeros)
                 entropies.append(zeros)
@@ -189,23 +195,29 @@ class HybridActorCritic(nn.Module):
             log_prob, node_entropy = head(x, mask, action, entropy)
             if least_option and isinstance(head, CategoricalHead):
                 least[-1] = head.least_option(x, mask)
+            if excess and isinstance(head, ContinuousHead):
+                excesses[-1] = head.bound_excess(x)
             log_probs.append(log_prob)
             entropies.append(node_entropy)
         log_prob = torch.stack(log_probs, -1)
         node_entropy = torch.stack(entropies, -1) if entropy else None
+        node_excess = torch.stack(excesses, -1) if excess else None
         for group in self.groups:
-            rows, positions, group_log_prob, group_entropy = self._group_terms(
+            rows, positions, group_log_prob, group_entropy, group_excess = self._group_terms(
                 group, features, discrete, continuous, active, entropy
             )
             log_prob = log_prob.index_put((rows, positions), group_log_prob)
             if node_entropy is not None and group_entropy is not None:  # both or neither: entropy asked for
                 node_entropy = node_entropy.index_put((rows, positions), group_entropy)
+            if node_excess is not None:
+                node_excess = node_excess.index_put((rows, positions), group_excess)
         return PolicyOutput(
             log_prob=log_prob,
             entropy=node_entropy,
             active=active,
             value=self.value(obs),
             least_option=torch.stack(least, -1) if least_option else None,
+            excess=node_excess,
         )
 
     def active(self, discrete: torch.Tensor) -> torch.Tensor:

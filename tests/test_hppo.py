@@ -248,8 +248,9 @@ def _loss_and_grads(policy, batch, config):
     return loss.detach(), {name: p.grad for name, p in policy.named_parameters()}
 
 
-def test_inactive_nodes_get_no_gradient_and_never_enter_a_ratio():
-    trainer = _trainer()
+@pytest.mark.parametrize("mean_bound_coef", [0.0, 1.0])
+def test_inactive_nodes_get_no_gradient_and_never_enter_a_ratio(mean_bound_coef):
+    trainer = _trainer(mean_bound_coef=mean_bound_coef)
     batch = trainer.collect()
     index = torch.nonzero(batch.discrete[:, 0] == 0).squeeze(-1)  # steps where the root chose "move"
     mb = batch.select(index)
@@ -284,6 +285,33 @@ def test_the_entropy_diagnostic_is_each_nodes_own_over_its_active_steps():
     # the same on the whole batch as on the node's steps alone: not scaled by the node's share of the batch
     torch.testing.assert_close(diag["entropy"][pick], own["entropy"][pick])
     trainer.close()
+
+
+def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_inside_is_left_alone():
+    tree = load_tree("name: b\nroot: {kind: discrete, options: {a: {kind: continuous, params: {p: [0, 1], "
+                     "q: [-2, 2]}}, b: null}}")  # fmt: skip
+    torch.manual_seed(0)
+    policy = HybridActorCritic(tree, 3, HPPOConfig())
+    mean = policy.heads["a"].gaussian.mean
+    with torch.no_grad():
+        mean.weight.zero_()
+        mean.bias.copy_(torch.tensor([1.5, 0.5]))  # p's mean 0.5 past its upper bound, q's inside
+    batch = _sampled_batch(policy, 256)
+    ent = torch.zeros(len(policy.layout.head_nodes))
+    a = [info.name for info in policy.layout.head_nodes].index("a")
+    share = policy(batch.obs, None, batch.discrete, batch.continuous).active[:, a].float().mean()
+    assert 0 < share < 1
+    losses = []
+    for coef in (0.0, 2.0):
+        policy.zero_grad()
+        loss, _ = hppo.hppo_loss(policy, batch, HPPOConfig(mean_bound_coef=coef), ent)
+        loss.backward()
+        losses.append((loss.detach(), mean.bias.grad.clone()))
+    (plain, plain_grad), (bounded, bounded_grad) = losses
+    # 2 * 0.5^2 on the steps where "a" was chosen, over the batch
+    torch.testing.assert_close(bounded - plain, 2.0 * 0.25 * share)
+    # d/d mean of 2 (mean - 1)^2 is 4 (mean - 1) = 2 on p; nothing on q
+    torch.testing.assert_close(bounded_grad - plain_grad, torch.tensor([2.0 * share, 0.0]))
 
 
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
@@ -416,7 +444,7 @@ def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditi
     obs = torch.randn(64, 3)
     discrete, continuous = policy.actor()(obs.numpy(), None, False, np.random.default_rng(0))
     discrete, continuous = torch.from_numpy(discrete), torch.from_numpy(continuous)
-    out = policy(obs, None, discrete, continuous)
+    out = policy(obs, None, discrete, continuous, excess=True)
     layout = policy.layout
     features = policy.encoder(obs)
     for position, info in enumerate(layout.head_nodes):
@@ -432,6 +460,9 @@ def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditi
         # float32 sums in another order over the (128-wide) encoding
         torch.testing.assert_close(out.log_prob[rows, position], log_prob[rows], rtol=1e-3, atol=1e-3)
         torch.testing.assert_close(out.entropy[rows, position], entropy[rows])
+        if info.kind == "continuous":
+            excess = policy.heads[info.name].bound_excess(x)
+            torch.testing.assert_close(out.excess[rows, position], excess[rows], rtol=1e-3, atol=1e-3)
     (out.log_prob * out.active).sum().backward()
     chosen = {f"o{i}" for i in discrete[:, 0].tolist() if i < 10}
     for i in range(10):
