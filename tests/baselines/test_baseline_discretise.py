@@ -8,20 +8,18 @@ import hierac
 from hierac.baselines import DQNAgent, DQNConfig, discretise
 from hierac.baselines.discretise import grid_values
 
-TREES = "action_trees"
-
 
 @pytest.mark.parametrize(
     ("name", "count"), [("catching_point", 16), ("moving", 23), ("chase_attack", 30), ("half_field_football", 104)]
 )
 def test_bundled_trees_give_the_papers_action_counts(name, count):
-    tree = hierac.load_tree(f"{TREES}/{name}.yaml")
+    tree = hierac.load_tree(name)
     assert len(discretise(tree)) == count
     assert len(DQNAgent(tree, 4, DQNConfig()).actions) == count  # the config's defaults give the same
 
 
 def test_football_grid_is_six_powers_by_eight_directions():
-    actions = discretise(hierac.load_tree(f"{TREES}/half_field_football.yaml"))
+    actions = discretise(hierac.load_tree("half_field_football"))
     assert np.bincount(actions.option).tolist() == [48, 8, 48]  # dash, turn, kick
     assert actions.names[0] == "dash(power=8.33, direction=-158)"
 
@@ -31,7 +29,7 @@ def test_sizes_by_name_and_by_node_and_the_default():
     assert len(discretise(tree)) == 11 + 11 * 11  # the default everywhere
     assert len(discretise(tree, {"p": 3, "q": 2, "r": 1})) == 3 + 2
     assert len(discretise(tree, {"p": 3, "b.q": 4, "q": 2}, default=5)) == 3 + 4 * 5
-    football = hierac.load_tree(f"{TREES}/half_field_football.yaml")
+    football = hierac.load_tree("half_field_football")
     assert len(discretise(football, {"turn.direction": 36})) == 48 + 36 + 48  # overrides beat the paper's
 
 
