@@ -445,6 +445,7 @@ def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditi
     discrete, continuous = policy.actor()(obs.numpy(), None, False, np.random.default_rng(0))
     discrete, continuous = torch.from_numpy(discrete), torch.from_numpy(continuous)
     out = policy(obs, None, discrete, continuous, excess=True)
+    assert (out.excess[out.active] > 0).any()  # some means past their bounds: the excess is compared, not only 0s
     layout = policy.layout
     features = policy.encoder(obs)
     for position, info in enumerate(layout.head_nodes):
