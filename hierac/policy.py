@@ -117,9 +117,11 @@ class HybridActorCritic(nn.Module):
         continuous: torch.Tensor,
         active: torch.Tensor,
         entropy: bool,
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor]:
+        excess: bool,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
         """``(rows, head positions, log_prob, entropy, bound excess)`` of a group's heads on the rows where one of
-        them is on the path: each row's own head, its weights gathered, in one batched product."""
+        them is on the path: each row's own head, its weights gathered, in one batched product (the entropy and
+        the excess None unless asked for)."""
         member = group.of_option[discrete[:, group.parent_column]]  # (B,) -1: another option was chosen
         rows = (active[:, group.parent_position] & (member >= 0)).nonzero().squeeze(-1)
         member = member[rows]
@@ -141,7 +143,7 @@ class HybridActorCritic(nn.Module):
             log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]
         log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].log_std_range, entropy)
-        return rows, group.positions[member], log_prob, ent, bound_excess(mean)
+        return rows, group.positions[member], log_prob, ent, bound_excess(mean) if excess else None
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """V(s), shape (B,)."""
@@ -204,12 +206,12 @@ class HybridActorCritic(nn.Module):
         node_excess = torch.stack(excesses, -1) if excess else None
         for group in self.groups:
             rows, positions, group_log_prob, group_entropy, group_excess = self._group_terms(
-                group, features, discrete, continuous, active, entropy
+                group, features, discrete, continuous, active, entropy, excess
             )
             log_prob = log_prob.index_put((rows, positions), group_log_prob)
             if node_entropy is not None and group_entropy is not None:  # both or neither: entropy asked for
                 node_entropy = node_entropy.index_put((rows, positions), group_entropy)
-            if node_excess is not None:
+            if node_excess is not None and group_excess is not None:  # both or neither: excess asked for
                 node_excess = node_excess.index_put((rows, positions), group_excess)
         return PolicyOutput(
             log_prob=log_prob,
