@@ -136,16 +136,23 @@ def _apply(layout: Layout, masks: np.ndarray, given: Any, present: np.ndarray, s
             )
         sl = layout.mask_slices[name]
         size = sl.stop - sl.start
-        value = _rows(
-            node_value, n_envs, size, f"{source}[{name!r}]{where}", present, f"node {name!r} has {size} options"
-        )
         node_present = present & np.asarray(given.get(f"_{name}", np.ones(n_envs, dtype=bool)), dtype=bool)
+        value = _rows(
+            node_value, n_envs, size, f"{source}[{name!r}]{where}", node_present, f"node {name!r} has {size} options"
+        )
         masks[node_present, sl] &= value[node_present]
 
 
 def _rows(given: Any, n_envs: int, size: int, what: str, present: np.ndarray, needs: str) -> np.ndarray:
-    """``given`` as ``(n_envs, size)`` bool, or an error saying what it is and what was expected."""
+    """``given`` as ``(n_envs, size)`` bool (rows of envs not ``present`` all True), or an error saying what it
+    is and what was expected."""
     value = np.asarray(given)
+    if value.dtype == object and value.shape == (n_envs,):
+        # a vector env keeps per-env lists or tuples as objects, one per env (0 where an env sent none)
+        rows = [np.asarray(row, dtype=bool).ravel() if ok else np.ones(size, bool) for row, ok in zip(value, present)]
+        if wrong := [i for i, row in enumerate(rows) if row.size != size]:
+            raise ActionMaskError(f"{what} has {rows[wrong[0]].size} entries in env {wrong[0]}; {needs}")
+        return np.stack(rows)
     if value.size != n_envs * size:
         per_env = value.size / n_envs
         raise ActionMaskError(

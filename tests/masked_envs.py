@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-CONVENTIONS = ("info", "info_flat", "method", "obs", "info_mask")
+CONVENTIONS = ("info", "info_lists", "info_flat", "method", "obs", "info_mask")
 
 ACTION_SPACES = {
     "discrete": spaces.Discrete(5),
@@ -64,6 +64,8 @@ class MaskedEnv(gym.Env):
         info: dict = {}
         if self.convention == "info":
             info["action_masks"] = {name: row.copy() for (name, _), row in zip(self.parts, self._rows)}
+        elif self.convention == "info_lists":  # Python lists, which a vector env keeps as one object per env
+            info["action_masks"] = {name: row.tolist() for (name, _), row in zip(self.parts, self._rows)}
         elif self.convention == "info_flat":
             info["action_masks"] = self._flat.copy()
         elif self.convention == "info_mask":

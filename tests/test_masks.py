@@ -32,6 +32,10 @@ FAST = dict(n_envs=2, n_steps=32, n_epochs=2, hidden_sizes=(16,))
 
 def test_per_node_masks_from_vector_info():
     layout = Layout(THREE)
+    lists = np.empty(3, dtype=object)  # per-env Python lists, gathered by a vector env; 0 where an env sent none
+    lists[:] = [[True, False, True], 0, [False, True, True]]
+    info = {"action_masks": {"action": lists, "_action": np.array([True, False, True])}}
+    assert read_masks(layout, info, 3)[:, :3].tolist() == [[True, False, True], [True] * 3, [False, True, True]]
     assert layout.mask_slices == {"action": slice(0, 3), "move": slice(3, 5), "shoot": slice(5, 8)}
     info = {"action_masks": {"action": np.array([[True, False, True], [True, True, True]]),
                              "_action": np.array([True, False])}}  # fmt: skip
@@ -63,6 +67,10 @@ def test_wrong_shapes_and_closed_nodes_name_the_node_step_and_env():
         read_masks(layout, {}, 2, step=4, method=(np.ones(8), np.ones(5)))
     with pytest.raises(ActionMaskError, match=r"info\['action_mask'\] has 3 entries per env"):
         read_masks(layout, {"action_mask": np.ones((2, 3))}, 2)
+    lists = np.empty(2, dtype=object)  # how a vector env gathers per-env lists
+    lists[:] = [[True, True, False], [True, False]]
+    with pytest.raises(ActionMaskError, match=r"\['action'\] has 2 entries in env 1; node 'action' has 3 options"):
+        read_masks(layout, {"action_masks": {"action": lists}}, 2)
     closed = {"action_masks": {"move": np.array([[True, True], [False, False]])}}
     with pytest.raises(ActionMaskError, match=r"node 'move' .* at step 9 masks out every option in env \[1\]"):
         read_masks(layout, closed, 2, step=9)
