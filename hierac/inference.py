@@ -59,6 +59,12 @@ def _infer_node(space: gym.Space, name: str, used: set[str]) -> dict[str, Any]:
                 f"cannot infer a tree from {space!r} at node {name!r}: bounds must be finite; pass a tree whose "
                 "continuous node gives each unbounded parameter the finite range to act in"
             )
+        if fixed := [i for i, (lo, hi) in enumerate(zip(low, high)) if not lo < hi]:
+            raise TreeSpaceMismatch(
+                f"cannot infer a tree from {space!r} at node {name!r}: parameter p{fixed[0]} (flat index "
+                f"{fixed[0]}) has low {low[fixed[0]]:g} and high {high[fixed[0]]:g}, no range to choose from; wrap "
+                "the env (a gymnasium ActionWrapper) to fix that entry and leave it out of the action space"
+            )
         params = {f"p{i}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(zip(low, high))}
         return {"kind": "continuous", "params": params}
     if isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)):

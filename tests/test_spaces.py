@@ -140,6 +140,8 @@ def test_inferred_trees_fit_their_spaces():
     assert infer_tree(CONCAT_SPACE).root.kind == "product"  # a plain Tuple: the discrete choice and all parameters
     with pytest.raises(TreeSpaceMismatch, match="finite"):
         infer_tree(spaces.Box(-np.inf, np.inf, (2,)))
+    with pytest.raises(TreeSpaceMismatch, match=r"'action': parameter p1 \(flat index 1\) has low 2 and high 2"):
+        infer_tree(spaces.Box(np.array([0.0, 2.0], np.float32), np.array([1.0, 2.0], np.float32)))
 
 
 def test_an_unbounded_box_takes_a_tree_with_finite_ranges_inside_it():
