@@ -18,6 +18,7 @@ from pydantic import BaseModel
 from hierac import arguments
 from hierac.config import HPPOConfig, saved_config
 from hierac.envloop import EnvLoop
+from hierac.errors import NonFiniteError
 from hierac.masks import INFO_KEYS, read_masks
 from hierac.nn import torch_threads
 from hierac.normalization import RunningMeanStd
@@ -100,6 +101,9 @@ class BaseAgent:
         per observation (``info["action_masks"][node]`` of shape ``(B, k)``).
         """
         rows = self.observations(obs)
+        if not np.isfinite(rows).all():
+            bad = np.argwhere(~np.isfinite(rows))[:5].tolist()
+            raise NonFiniteError(f"the observation to act on is not finite (at [row, value] {bad}): NaN or inf")
         masks = read_masks(self.layout, info or {}, len(rows), obs=obs)
         return self._act_rows(rows, masks, deterministic, self.rng)
 

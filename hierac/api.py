@@ -31,7 +31,7 @@ def train(
     codec: str | type[Codec] | None = None,
     verbose: int = 1,
     run_dir: str | Path | None = None,
-    resume: str | Path | None = None,
+    resume: str | Path | bool | None = None,
     checkpoint_every: int = 10,
     on_update: UpdateCallback | None = None,
     on_episode: EpisodeCallback | None = None,
@@ -51,8 +51,8 @@ def train(
         verbose: 0 silent, 1 a progress bar on a terminal and a line every few seconds otherwise.
         run_dir: a folder for the run (tree, config, ``metrics.csv``, checkpoints, final ``agent.pt``).
         resume: a run folder to continue from its last checkpoint up to ``total_steps``, with its own tree,
-            config and seed when they are not given; a given tree, config or env that differs from the run's is
-            refused (:class:`~hierac.runs.ResumeMismatch`, naming each difference).
+            config and seed when they are not given (True: ``run_dir``'s run); a given tree, config or env that
+            differs from the run's is refused (:class:`~hierac.runs.ResumeMismatch`, naming each difference).
         checkpoint_every: updates between checkpoints in the run folder (one is always written at the end).
         on_update: called with each update's metrics; returning False stops training.
         on_episode: called with ``{"env", "return", "length", "success", "steps"}`` for each finished episode.
@@ -71,6 +71,7 @@ def train(
     seed = arguments.seed("seed", seed)
     checkpoint_every = arguments.count("checkpoint_every", checkpoint_every)
     stop_at_success = arguments.fraction("stop_at_success", stop_at_success)
+    resume = arguments.resume_folder(resume, run_dir)
     common: dict[str, Any] = dict(
         total_steps=total_steps, seed=seed, config=config, codec=codec, verbose=verbose, on_update=on_update
     )

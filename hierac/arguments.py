@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from numbers import Integral, Real
+from pathlib import Path
 from typing import Any
 
 
@@ -54,3 +55,25 @@ def fraction(name: str, value: Any) -> float | None:
     if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= float(value) <= 1.0:
         raise ValueError(f"{name} must be None or a number in [0, 1], e.g. 0.95, got {value!r}")
     return float(value)
+
+
+def resume_folder(resume: Any, run_dir: Any) -> Any:
+    """The run folder to resume: ``resume`` itself (a path), ``run_dir`` for ``resume=True``, None for None or
+    False.
+
+    Raises:
+        ValueError: ``resume=True`` without a ``run_dir``, or a ``run_dir`` other than the folder resumed (a
+            resumed run goes on in its own folder).
+    """
+    if resume is None or resume is False:
+        return None
+    if resume is True:
+        if run_dir is None:
+            raise ValueError("resume=True continues the run in run_dir: pass run_dir=<its folder> (or resume=<it>)")
+        return run_dir
+    if run_dir is not None and Path(run_dir).resolve() != Path(resume).resolve():
+        raise ValueError(
+            f"run_dir {str(run_dir)!r} and resume {str(resume)!r} are different folders: a resumed run goes on "
+            "in its own folder; pass one of them"
+        )
+    return resume

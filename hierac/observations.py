@@ -88,7 +88,15 @@ class ObsEncoder:
     def __call__(self, obs: Any, batched: bool = True) -> np.ndarray:
         """``(B, size)`` float32 rows of a batch of observations (``batched``) or ``(1, size)`` of one."""
         if self._plain:
-            return np.asarray(obs, dtype=np.float32).reshape(-1, self.size)
+            array = np.asarray(obs, dtype=np.float32)
+            per_row = array[0].size if batched and array.ndim else array.size
+            if per_row != self.size:  # a reshape would still work where the sizes divide: a batch of the wrong rows
+                one = array.shape[1:] if batched and array.ndim else array.shape
+                raise ValueError(
+                    f"an observation of shape {one} ({per_row} values) where {self.size} values are expected"
+                    + (f" (in a batch of shape {array.shape})" if batched and len(array) > 1 else "")
+                )
+            return array.reshape(-1, self.size)
         columns = [self._encode(part, _at(obs, part["path"]), batched) for part in self.parts]
         return np.concatenate(columns, axis=-1)
 

@@ -125,16 +125,27 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
                     f"{array.dtype}; its observation space is {self.single_observation_space!r}"
                 )
 
+    def reset(self, *, seed=None, options=None):
+        envs = self.envs
+        self.envs = [_CheckedReset(env, i) for i, env in enumerate(envs)]  # only gymnasium's reset loop sees them
+        try:
+            return super().reset(seed=seed, options=options)
+        finally:
+            self.envs = envs
+
     def step(self, actions):
         infos: dict[str, Any] = {}
         rewards, terminations, truncations = self._rewards, self._terminations, self._truncations
         for i, (env, action) in enumerate(zip(self.envs, iterate(self.action_space, actions))):
-            obs, reward, terminated, truncated, info = env.step(action)
+            out = env.step(action)
+            if not (isinstance(out, tuple) and len(out) == 5):
+                raise _old_api_error(env, i, "step()", out, "(obs, reward, terminated, truncated, info)")
+            obs, reward, terminated, truncated, info = out
             self._check(i, obs, reward)
             rewards[i], terminations[i], truncations[i] = reward, terminated, truncated
             if terminated or truncated:
                 infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
-                obs, info = env.reset()
+                obs, info = _CheckedReset(env, i).reset()
             self._env_obs[i] = obs
             if info:
                 infos = self._add_info(infos, info, i)
@@ -142,6 +153,28 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
         obs = self._observations
         obs = obs.copy() if isinstance(obs, np.ndarray) else deepcopy(obs)  # a Tuple or Dict observation: nested
         return obs, rewards.copy(), terminations.copy(), truncations.copy(), infos
+
+
+class _CheckedReset:
+    """An env's ``reset`` that refuses any result but gymnasium's ``(obs, info)``."""
+
+    def __init__(self, env: gym.Env, index: int):
+        self.env, self.index = env, index
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        out = self.env.reset(**kwargs)
+        if not (isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict)):
+            raise _old_api_error(self.env, self.index, "reset()", out, "(obs, info)")
+        return out
+
+
+def _old_api_error(env: gym.Env, index: int, call: str, out: Any, expected: str) -> EnvOutputError:
+    got = f"a tuple of {len(out)}" if isinstance(out, tuple) else f"a value of type {type(out).__name__}"
+    return EnvOutputError(
+        f"env {index} ({env_name(env)!r}) returned {got} from {call}; a gymnasium env returns {expected}. An env "
+        "written for the old gym API (reset() -> obs, step() -> (obs, reward, done, info)) needs a compatibility "
+        "wrapper, such as shimmy's GymV21CompatibilityV0 or GymV26CompatibilityV0"
+    )
 
 
 def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> tuple[VectorEnv, bool]:

@@ -93,6 +93,15 @@ def test_resume_with_the_runs_own_settings_continues(run):
     assert agent.history[-1]["steps"] == 128
 
 
+def test_resume_true_continues_the_run_dir_and_a_second_folder_is_refused(run, tmp_path):
+    agent = hierac.train(None, contextual.TwoLevelConcat, total_steps=128, run_dir=run, resume=True, verbose=0)
+    assert agent.history[-1]["steps"] == 128
+    with pytest.raises(ValueError, match=r"resume=True continues the run in run_dir: pass run_dir="):
+        hierac.train(None, contextual.TwoLevelConcat, total_steps=128, resume=True, verbose=0)
+    with pytest.raises(ValueError, match=r"run_dir '.*other' and resume '.*run' are different folders"):
+        hierac.train(None, contextual.TwoLevelConcat, total_steps=128, run_dir=tmp_path / "other", resume=run)
+
+
 @pytest.mark.parametrize("content", [b"", b"name: moving\n", bytes(range(256)) * 4, "torch", "checkpoint"], ids=repr)
 def test_a_file_that_is_not_an_agent_file_is_refused_naming_it(tmp_path, run, content):
     path = tmp_path / "agent.pt"
@@ -161,3 +170,43 @@ def _misbehaving(reward=None, obs=None):
 def test_env_values_outside_its_spaces_are_refused_naming_the_env(env, error, message):
     with pytest.raises(error, match=message):
         _train(env=env)
+
+
+class _OldGymStep(contextual.TwoLevelConcat):
+    """The old gym API's step: (obs, reward, done, info)."""
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated or truncated, info
+
+
+class _OldGymReset(contextual.TwoLevelConcat):
+    """The old gym API's reset: the observation alone."""
+
+    def reset(self, *, seed=None, options=None):
+        return super().reset(seed=seed, options=options)[0]
+
+
+@pytest.mark.parametrize(
+    ("env", "message"),
+    [(_OldGymStep, r"env 0 \('_OldGymStep'\) returned a tuple of 4 from step\(\); a gymnasium env returns \(obs, "
+                   r"reward, terminated, truncated, info\)"),
+     (_OldGymReset, r"env 0 \('_OldGymReset'\) returned a value of type ndarray from reset\(\); a gymnasium env "
+                    r"returns \(obs, info\)\. An env written for the old gym API .* shimmy's")],
+)  # fmt: skip
+def test_an_env_of_the_old_gym_api_is_refused_naming_the_call_and_a_wrapper(env, message):
+    with pytest.raises(hierac.EnvOutputError, match=message):
+        _train(env=env)
+
+
+def test_act_refuses_an_observation_of_another_size_or_not_finite():
+    agent = _train()
+    size = agent.observations.size
+    with pytest.raises(ValueError, match=rf"of shape \({2 * size},\) \({2 * size} values\) where {size} values"):
+        agent.act(np.zeros(2 * size, np.float32))  # reshaped, it would be a batch of two
+    with pytest.raises(ValueError, match=rf"in a batch of shape \(3, {size + 1}\)"):
+        agent.act_batch(np.zeros((3, size + 1), np.float32))
+    obs = np.zeros(size, np.float32)
+    obs[1] = np.nan
+    with pytest.raises(hierac.NonFiniteError, match=r"not finite \(at \[row, value\] \[\[0, 1\]\]\)"):
+        agent.act(obs)
