@@ -153,13 +153,22 @@ class HPPOConfig(BaseModel):
         "Past it, samples pile up at both bounds while the greedy action, the mean, lies between them.",
     )
     mean_bound_coef: float = Field(
-        0.0,
+        3.0,
         ge=0,
-        description="Weight of a penalty on Gaussian means past their bounds (the squared distance outside "
-        "[-1, 1] in the normalised space, over the node's active steps): every sample of a mean past a bound is "
-        "clipped onto it, so they carry no signal back inside and the mean drifts on. 0, the default: none; at 1 "
-        "Goal at 1M steps doubles its success, but a mean whose task wants it on the bound sends half its samples "
-        "inside, and Platform and Half Field Football each lose a seed (results/tuning.md).",
+        description="Weight of a penalty on Gaussian means past their bounds by more than mean_bound_margin of "
+        "their stds (the squared distance in the normalised space, over the node's active steps): every sample "
+        "of a mean past a bound is clipped onto it, so those samples carry no signal back inside and the mean "
+        "drifts on (on Goal a shot's mean sat past the post, every shot at it). 0: no penalty "
+        '(results/tuning.md, "A penalty on means past their bounds").',
+    )
+    mean_bound_margin: float = Field(
+        1.0,
+        ge=0,
+        description="How far past a bound, in its own stds, a Gaussian mean may sit before mean_bound_coef's "
+        "penalty acts: a mean k stds past a bound still sends a share Phi(-k) of its samples inside it (half at 0, "
+        "16% at 1), so a parameter whose best value is the bound (a full-power kick, a full leap) is not held "
+        "off it, while one whose best value is inside keeps exploring there. At 0, Platform and Half Field "
+        "Football each lost a seed (results/tuning.md).",
     )
     # runtime
     torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
@@ -213,10 +222,11 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
     the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
     pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end, one without
-    ``mean_bound_coef`` with no penalty on Gaussian means past their bounds."""
+    ``mean_bound_coef`` with no penalty on Gaussian means past their bounds, one without ``mean_bound_margin``
+    with that penalty from the bound itself."""
     before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None,
               "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0,
-              "mean_bound_coef": 0.0}  # fmt: skip
+              "mean_bound_coef": 0.0, "mean_bound_margin": 0.0}  # fmt: skip
     return {**before, **fields}
 
 

@@ -119,10 +119,11 @@ def gaussian_terms(
     return log_prob, (0.5 + _LOG_SQRT_2PI + log_std).expand_as(mean).sum(-1) if entropy else None
 
 
-def bound_excess(mean: torch.Tensor) -> torch.Tensor:
-    """How far a Gaussian's means lie past the bounds (-1 and 1 in the normalised space): the squared distance
-    outside them, summed over the last dimension (0 inside)."""
-    return (mean.abs() - 1.0).clamp(min=0).pow(2).sum(-1)
+def bound_excess(mean: torch.Tensor, std: torch.Tensor, margin: float) -> torch.Tensor:
+    """How far a Gaussian's means lie past the bounds (-1 and 1 in the normalised space) by more than ``margin``
+    of their stds: the squared distance, summed over the last dimension (0 inside). The std is detached, so
+    a penalty on the excess moves the mean and never widens the std to make room."""
+    return (mean.abs() - 1.0 - margin * std.detach()).clamp(min=0).pow(2).sum(-1)
 
 
 class GaussianHead(Head):
@@ -136,6 +137,7 @@ class GaussianHead(Head):
         super().__init__()
         self.state_std = config.state_std
         self.log_std_range = (math.log(config.min_std), None if config.max_std is None else math.log(config.max_std))
+        self.bound_margin = config.mean_bound_margin
         self.mean = init_layer(nn.Linear(in_dim, size), 0.01)
         self.log_std: nn.Linear | nn.Parameter  # a Linear if state_std, else a Parameter
         if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
@@ -152,10 +154,17 @@ class GaussianHead(Head):
             with torch.no_grad():
                 cast(torch.Tensor, self.log_std).clamp_(max=self.log_std_range[1])
 
+    def _raw_log_std(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, m) from the state's Linear, or the (m,) Parameter; not yet clamped."""
+        return cast(nn.Linear, self.log_std)(x) if self.state_std else cast(torch.Tensor, self.log_std)
+
     def forward(self, x, mask, action, entropy=True):
-        # (B, m) from the state's Linear, or the (m,) Parameter
-        log_std = cast(nn.Linear, self.log_std)(x) if self.state_std else cast(torch.Tensor, self.log_std)
-        return gaussian_terms(self.mean(x), log_std, action, self.log_std_range, entropy)
+        return gaussian_terms(self.mean(x), self._raw_log_std(x), action, self.log_std_range, entropy)
+
+    def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
+        """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std."""
+        std = self._raw_log_std(x).clamp(*self.log_std_range).exp()
+        return bound_excess(self.mean(x), std.expand(x.shape[0], -1), self.bound_margin)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)
@@ -236,7 +245,7 @@ class ContinuousHead(Head):
 
     def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
         """(B,) :func:`bound_excess` of the Gaussian part's means (0 with none: a von Mises has no bounds)."""
-        return x.new_zeros(x.shape[0]) if self.gaussian is None else bound_excess(self.gaussian.mean(x))
+        return x.new_zeros(x.shape[0]) if self.gaussian is None else self.gaussian.bound_excess(x)
 
     def _parts(self) -> list[tuple[list[int], Head]]:
         parts = ((self.linear, self.gaussian), (self.periodic, self.von_mises))

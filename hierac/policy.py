@@ -143,7 +143,10 @@ class HybridActorCritic(nn.Module):
             log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]
         log_prob, ent = gaussian_terms(mean, log_std, action, heads[0].log_std_range, entropy)
-        return rows, group.positions[member], log_prob, ent, bound_excess(mean) if excess else None
+        if not excess:
+            return rows, group.positions[member], log_prob, ent, None
+        std = log_std.clamp(*heads[0].log_std_range).exp()
+        return rows, group.positions[member], log_prob, ent, bound_excess(mean, std, heads[0].bound_margin)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """V(s), shape (B,)."""

@@ -1,5 +1,7 @@
 """H-PPO maths: GAE, the per-node ratios, gradients of inactive and masked nodes."""
 
+import math
+
 import contextual
 import numpy as np
 import pytest
@@ -248,7 +250,7 @@ def _loss_and_grads(policy, batch, config):
     return loss.detach(), {name: p.grad for name, p in policy.named_parameters()}
 
 
-@pytest.mark.parametrize("mean_bound_coef", [0.0, 1.0])
+@pytest.mark.parametrize("mean_bound_coef", [0.0, 3.0])
 def test_inactive_nodes_get_no_gradient_and_never_enter_a_ratio(mean_bound_coef):
     trainer = _trainer(mean_bound_coef=mean_bound_coef)
     batch = trainer.collect()
@@ -287,15 +289,19 @@ def test_the_entropy_diagnostic_is_each_nodes_own_over_its_active_steps():
     trainer.close()
 
 
-def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_inside_is_left_alone():
+@pytest.mark.parametrize("margin", [0.0, 1.0])
+def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_inside_is_left_alone(margin):
     tree = load_tree("name: b\nroot: {kind: discrete, options: {a: {kind: continuous, params: {p: [0, 1], "
                      "q: [-2, 2]}}, b: null}}")  # fmt: skip
     torch.manual_seed(0)
-    policy = HybridActorCritic(tree, 3, HPPOConfig())
-    mean = policy.heads["a"].gaussian.mean
+    policy = HybridActorCritic(tree, 3, HPPOConfig(mean_bound_margin=margin))
+    mean, log_std = policy.heads["a"].gaussian.mean, policy.heads["a"].gaussian.log_std
     with torch.no_grad():
         mean.weight.zero_()
         mean.bias.copy_(torch.tensor([1.5, 0.5]))  # p's mean 0.5 past its upper bound, q's inside
+        log_std.weight.zero_()
+        log_std.bias.fill_(math.log(0.2))  # std 0.2: with the margin, p's excess is 0.5 - 0.2 = 0.3
+    excess = 0.5 - margin * 0.2
     batch = _sampled_batch(policy, 256)
     ent = torch.zeros(len(policy.layout.head_nodes))
     a = [info.name for info in policy.layout.head_nodes].index("a")
@@ -304,14 +310,15 @@ def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_
     losses = []
     for coef in (0.0, 2.0):
         policy.zero_grad()
-        loss, _ = hppo.hppo_loss(policy, batch, HPPOConfig(mean_bound_coef=coef), ent)
+        loss, _ = hppo.hppo_loss(policy, batch, HPPOConfig(mean_bound_coef=coef, mean_bound_margin=margin), ent)
         loss.backward()
-        losses.append((loss.detach(), mean.bias.grad.clone()))
-    (plain, plain_grad), (bounded, bounded_grad) = losses
-    # 2 * 0.5^2 on the steps where "a" was chosen, over the batch
-    torch.testing.assert_close(bounded - plain, 2.0 * 0.25 * share)
-    # d/d mean of 2 (mean - 1)^2 is 4 (mean - 1) = 2 on p; nothing on q
-    torch.testing.assert_close(bounded_grad - plain_grad, torch.tensor([2.0 * share, 0.0]))
+        losses.append((loss.detach(), mean.bias.grad.clone(), log_std.bias.grad.clone()))
+    (plain, plain_grad, plain_std_grad), (bounded, bounded_grad, bounded_std_grad) = losses
+    # 2 * excess^2 on the steps where "a" was chosen, over the batch
+    torch.testing.assert_close(bounded - plain, 2.0 * excess**2 * share)
+    # d/d mean of 2 (mean - 1 - margin * std)^2 is 4 * excess on p; nothing on q
+    torch.testing.assert_close(bounded_grad - plain_grad, torch.tensor([4.0 * excess * share, 0.0]))
+    torch.testing.assert_close(bounded_std_grad, plain_std_grad)  # the std is not widened to make room
 
 
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
@@ -436,7 +443,7 @@ def test_wide_sibling_heads_evaluated_as_one_batch_match_their_own_heads(conditi
     tree = load_tree({"name": "wide", "conditioning": conditioning, "root": {"kind": "discrete", "options": {
         **options, "stop": None, "pick": {"kind": "discrete", "options": {"x": None, "y": None}}}}})  # fmt: skip
     torch.manual_seed(0)
-    policy = HybridActorCritic(tree, 3, HPPOConfig(state_std=state_std))
+    policy = HybridActorCritic(tree, 3, HPPOConfig(state_std=state_std, mean_bound_margin=0.5))
     assert len(policy.groups) == 1 and len(policy.grouped) == 10
     with torch.no_grad():
         for p in policy.parameters():
