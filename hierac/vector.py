@@ -145,7 +145,7 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
             rewards[i], terminations[i], truncations[i] = reward, terminated, truncated
             if terminated or truncated:
                 infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
-                obs, info = _CheckedReset(env, i).reset()
+                obs, info = _checked_reset(env, i)
             self._env_obs[i] = obs
             if info:
                 infos = self._add_info(infos, info, i)
@@ -155,17 +155,22 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
         return obs, rewards.copy(), terminations.copy(), truncations.copy(), infos
 
 
+def _checked_reset(env: gym.Env, index: int, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+    """``env.reset(**kwargs)``, refusing any result but gymnasium's ``(obs, info)``."""
+    out = env.reset(**kwargs)
+    if not (isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict)):
+        raise _old_api_error(env, index, "reset()", out, "(obs, info)")
+    return out
+
+
 class _CheckedReset:
-    """An env's ``reset`` that refuses any result but gymnasium's ``(obs, info)``."""
+    """An env as gymnasium's reset loop sees it: its ``reset`` is :func:`_checked_reset`."""
 
     def __init__(self, env: gym.Env, index: int):
         self.env, self.index = env, index
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        out = self.env.reset(**kwargs)
-        if not (isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict)):
-            raise _old_api_error(self.env, self.index, "reset()", out, "(obs, info)")
-        return out
+        return _checked_reset(self.env, self.index, **kwargs)
 
 
 def _old_api_error(env: gym.Env, index: int, call: str, out: Any, expected: str) -> EnvOutputError:
