@@ -158,7 +158,8 @@ class HPPOConfig(BaseModel):
         description="Weight of a penalty on Gaussian means past their bounds by more than mean_bound_margin of "
         "their stds (the squared distance in the normalised space, over the node's active steps): every sample "
         "of a mean past a bound is clipped onto it, so those samples carry no signal back inside and the mean "
-        "drifts on (on Goal a shot's mean sat past the post, every shot at it). 0: no penalty "
+        "drifts on (on Goal a shot's mean sat past the post, every shot at it). It moves the heads' mean layers "
+        "alone, not the shared encoder. 0: no penalty "
         '(results/tuning.md, "A penalty on means past their bounds").',
     )
     mean_bound_margin: float = Field(
