@@ -153,13 +153,13 @@ class HPPOConfig(BaseModel):
         "Past it, samples pile up at both bounds while the greedy action, the mean, lies between them.",
     )
     mean_bound_coef: float = Field(
-        3.0,
+        0.0,
         ge=0,
         description="Weight of a penalty on Gaussian means past their bounds by more than mean_bound_margin of "
         "their stds (the squared distance in the normalised space, over the node's active steps): every sample "
         "of a mean past a bound is clipped onto it, so those samples carry no signal back inside and the mean "
-        "drifts on (on Goal a shot's mean sat past the post, every shot at it). It moves the heads' mean layers "
-        "alone, not the shared encoder. 0: no penalty "
+        "drifts on (on Goal a shot's mean sat past the post, every shot at it). 0, the default: no penalty; at 3 "
+        "Goal and Moving gained and Hard Move lost 4-5 points, its option head choosing worse "
         '(results/tuning.md, "A penalty on means past their bounds").',
     )
     mean_bound_margin: float = Field(
@@ -223,11 +223,13 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     without ``target_entropy`` trained with no entropy pull, one without ``entropy_ceiling`` with a pull toward
     the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
     pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end, one without
-    ``mean_bound_coef`` with no penalty on Gaussian means past their bounds, one without ``mean_bound_margin``
-    with that penalty from the bound itself."""
+    ``mean_bound_coef`` with no penalty on Gaussian means past their bounds, one with that penalty on but without
+    ``mean_bound_margin`` with it from the bound itself (without the penalty the margin is unused: today's)."""
     before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None,
               "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0,
-              "mean_bound_coef": 0.0, "mean_bound_margin": 0.0}  # fmt: skip
+              "mean_bound_coef": 0.0}  # fmt: skip
+    if fields.get("mean_bound_coef", 0.0) > 0:
+        before["mean_bound_margin"] = 0.0
     return {**before, **fields}
 
 

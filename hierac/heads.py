@@ -162,9 +162,7 @@ class GaussianHead(Head):
         return gaussian_terms(self.mean(x), self._raw_log_std(x), action, self.log_std_range, entropy)
 
     def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
-        """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std. The features
-        are detached: a penalty on it moves this head's mean layer, never the encoder that every head shares."""
-        x = x.detach()
+        """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std."""
         std = self._raw_log_std(x).clamp(*self.log_std_range).exp()
         return bound_excess(self.mean(x), std.expand(x.shape[0], -1), self.bound_margin)
 

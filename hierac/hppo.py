@@ -19,13 +19,12 @@ how random each discrete choice should be. The defaults make it a stiff floor al
 by. A floor on the entropy instead can be met by mixing two options while a third, the one the task needs at
 its end, is never tried (``results/tuning.md``, "Why Moving does not take off").
 
-The loss also has ``c * sum_g excess_g`` (``mean_bound_coef`` c, 3 by default), ``excess_g`` the squared
+The loss may also have ``c * sum_g excess_g`` (``mean_bound_coef`` c, 0 by default), ``excess_g`` the squared
 distance by which Gaussian node g's means lie past their bounds beyond ``mean_bound_margin`` (1) of their stds,
 summed over g's active steps and divided by the batch size as the surrogate: the codec clips every sample of a
 mean past a bound onto the bound, so those samples all do the same and carry no gradient back inside, and the
 mean would drift on. The margin leaves a mean free to sit just past a bound that is the task's best value, with
-a sixth of its samples still inside. The penalty's gradient stops at the heads' mean layers: through the shared
-encoder it would reshape the features every other head acts on (on Hard Move, the option head's).
+a sixth of its samples still inside.
 """
 
 from __future__ import annotations

@@ -146,9 +146,7 @@ class HybridActorCritic(nn.Module):
         if not excess:
             return rows, group.positions[member], log_prob, ent, None
         std = log_std.clamp(*heads[0].log_std_range).exp()
-        x = x.detach()  # as GaussianHead.bound_excess: the penalty moves the heads' mean layers, not the encoder
-        detached_mean = linear([head.mean for head in heads])
-        return rows, group.positions[member], log_prob, ent, bound_excess(detached_mean, std, heads[0].bound_margin)
+        return rows, group.positions[member], log_prob, ent, bound_excess(mean, std, heads[0].bound_margin)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """V(s), shape (B,)."""

@@ -321,30 +321,6 @@ def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_
     torch.testing.assert_close(bounded_std_grad, plain_std_grad)  # the std is not widened to make room
 
 
-@pytest.mark.parametrize("n_options", [1, 10])  # one head alone, and a wide one-of's heads as one batch
-def test_the_bound_penalty_moves_the_mean_layers_and_never_the_shared_encoder(n_options):
-    options = {f"o{i}": {"kind": "continuous", "params": {"f": [-1, 1]}} for i in range(n_options)}
-    tree = load_tree({"name": "w", "root": {"kind": "discrete", "options": {**options, "stop": None}}})
-    torch.manual_seed(0)
-    policy = HybridActorCritic(tree, 3, HPPOConfig())
-    assert len(policy.groups) == (1 if n_options > 1 else 0)
-    with torch.no_grad():
-        for i in range(n_options):
-            policy.heads[f"o{i}"].gaussian.mean.bias.fill_(3.0)  # every mean 2 past its bound, past the margin
-    obs = torch.randn(128, 3)
-    discrete, continuous = policy.actor()(obs.numpy(), None, False, np.random.default_rng(0))
-    out = policy(obs, None, torch.from_numpy(discrete), torch.from_numpy(continuous), excess=True)
-    heads = [i for i, info in enumerate(policy.layout.head_nodes) if info.kind == "continuous"]
-    assert (out.excess[:, heads][out.active[:, heads]] > 0).all()
-    policy.zero_grad()
-    (out.excess * out.active).sum().backward()
-    assert all(p.grad is None or not p.grad.any() for p in policy.encoder.parameters())
-    chosen = {f"o{i}" for i in discrete[:, 0].tolist() if i < n_options}
-    assert chosen
-    for name in chosen:
-        assert policy.heads[name].gaussian.mean.bias.grad.gt(0).all()  # pulled back down toward the bound
-
-
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
 
 

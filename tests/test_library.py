@@ -10,6 +10,7 @@ import torch
 
 import hierac
 from hierac import arguments
+from hierac.config import config_changes
 from hierac.spaces import ConcatCodec
 
 TINY = {"n_envs": 2, "n_steps": 32, "n_epochs": 1}
@@ -49,6 +50,16 @@ def test_an_agent_saved_before_a_field_existed_loads_with_what_it_trained_with()
     config = type(agent).from_state_dict(state).config
     assert (config.pull_measure, config.ent_stop_frac, config.late_ent_coef) == ("entropy", 1.0, 0.0)
     assert hierac.HPPOConfig().pull_measure == "least_option_log"
+
+
+def test_a_saved_config_names_only_what_differs_from_today_and_the_bound_margin_only_with_its_penalty():
+    fields = hierac.HPPOConfig().model_dump(mode="json")
+    del fields["mean_bound_coef"], fields["mean_bound_margin"]  # saved before the penalty: none, so no margin
+    assert config_changes(fields) == "HPPOConfig()"
+    fields["mean_bound_coef"] = 0.0
+    assert config_changes(fields) == "HPPOConfig()"
+    fields["mean_bound_coef"] = 1.0  # saved with the penalty, before its margin: the penalty from the bound
+    assert config_changes(fields) == "HPPOConfig(mean_bound_coef=1.0, mean_bound_margin=0.0)"
 
 
 def test_a_codec_without_its_own_name_is_refused_before_training():
