@@ -11,8 +11,9 @@ parameter's distribution) then plays 500 episodes.
 
 Measured with the README's first command from a fresh clone of 800d8e7 (seed 0, a 2-core machine): 1M env
 steps in 207 s, then 99.6% greedy success over 500 episodes; the policy sampled as it trained wins 98.0%. A
-fresh clone of 05816d4, the same defaults, won 99.4% and 98.8% (115 s, one training run beside it). With the Gaussian std's floor at 0.01 (the defaults before), a fresh clone of 6aa2485
-won 98.0% and 99.2% (108 s, unloaded); with the least-option floor on a linear scale, a fresh clone of 72d516b
+fresh clone of 05816d4, the same defaults, won 99.4% and 98.8% (115 s, one training run beside it). With the
+Gaussian std's floor at 0.01 (the defaults before), a fresh clone of 6aa2485 won 98.0% and 99.2% (108 s,
+unloaded); with the least-option floor on a linear scale, a fresh clone of 72d516b
 won 99.2% and 98.8%. With the entropy floor (the defaults before those), a fresh clone of c65b3e0 won 99.4% and
 100.0% (224 s, an otherwise idle machine). With (64, 64) hidden layers, the default up to commit 664c8ec, a
 fresh clone of 5e2771b won 99.8% and 99.2%; on the tree with Gaussian directions, as the tree was up to commit
