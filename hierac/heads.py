@@ -163,8 +163,8 @@ class GaussianHead(Head):
 
     def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
         """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std."""
-        std = self._raw_log_std(x).clamp(*self.log_std_range).exp()
-        return bound_excess(self.mean(x), std.expand(x.shape[0], -1), self.bound_margin)
+        std = self._raw_log_std(x).clamp(*self.log_std_range).exp()  # (B, m) or (m,): broadcast over the means
+        return bound_excess(self.mean(x), std, self.bound_margin)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)
