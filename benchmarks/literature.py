@@ -26,8 +26,13 @@ from hierac.table import Task, describe, table_cell, write_plots
 
 # Published end-of-training figures (success rate; Platform: episode return, at most 1), by source:
 # MP-DQN (Bester et al. 2019, parameters started at hand-set values with --initialise-params, 20,000 episodes);
-# HyAR Table 2 (Li et al., ICLR 2022, 5 runs, no such priors): its HPPO, PDQN and HyAR-TD3 columns;
-# CHDP (AAAI 2026).
+# HyAR Table 2 (Li et al., ICLR 2022, 5 runs): its HPPO, PDQN and HyAR-TD3 columns; CHDP (AAAI 2026). In HyAR's
+# code (TJU-DRL-LAB/self-supervised-rl, commit ece9562) its PDQN starts at hand-set parameters too on Platform,
+# Goal and Hard Goal (Raw_RL/main_*_pdqn.py, --initialise-params True), and HyAR-TD3 first trains its action
+# representation on 20,000 episodes (Goal, Hard Goal; 5,000 on the others) of an untrained agent, outside the
+# steps it reports (HyAR_RL/main_embedding_*.py). Every Goal and Hard Goal agent of both codes sees gym-goal's
+# state with three features added (GoalObservationWrapper: the keeper-to-ball direction and the keeper's
+# projection onto the goal line); hierac's cells see the env's state alone.
 PUBLISHED: dict[str, dict[str, str]] = {
     "platform": {"MP-DQN": "0.987", "HyAR: HPPO": "0.80", "HyAR: PDQN": "0.93", "HyAR-TD3": "0.98 ± 0.01",
                  "CHDP": "99.7%"},
@@ -67,8 +72,13 @@ def write_report(cells: list[dict[str, Any]], out: Path, command: str) -> Path:
         "# The field's standard benchmarks", "",
         f"Last command: `{command}`. Every finished cell in cells/ is shown: greedy evaluation of each seed's "
         "final policy, success rate in % (mean and SD over seeds) and mean episode return. Published figures "
-        "(fractions unless marked %) are end-of-training success rates, Platform's its return; MP-DQN's start "
-        "its parameter network at hand-set values, HyAR's and CHDP's do not. Config: what the H-PPO cells "
+        "(fractions unless marked %) are end-of-training success rates, Platform's its return. Their priors, "
+        "from the published code: MP-DQN starts its parameter network at hand-set values, as HyAR's PDQN does on "
+        "Platform, Goal and Hard Goal; HyAR-TD3 first trains its action representation on 20,000 episodes (Goal, "
+        "Hard Goal; 5,000 on the others) that its steps do not count; every published Goal and Hard Goal agent "
+        "sees three features added to the state (the keeper-to-ball direction, the keeper's projection onto the "
+        "goal line), where hierac's cells see the env's state alone. CHDP's code was not checked. Config: what "
+        "the H-PPO cells "
         "trained with, against today's `HPPOConfig()` (\"not recorded\": a cell written before cells recorded "
         "their config, with the defaults of its commit).", "",
         "| Task | Algorithm | Seeds | Env steps | Success | SD | Return | Published | Config |",
