@@ -133,7 +133,7 @@ class SameStepSyncVectorEnv(SyncVectorEnv):
         finally:
             self.envs = envs
 
-    def step(self, actions):
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         infos: dict[str, Any] = {}
         rewards, terminations, truncations = self._rewards, self._terminations, self._truncations
         for i, (env, action) in enumerate(zip(self.envs, iterate(self.action_space, actions))):
