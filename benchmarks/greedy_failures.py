@@ -28,9 +28,17 @@ frequent first root option: whether the policy has learnt a plan from some start
 
     python benchmarks/probe.py goal --steps 1000000 --episodes 500 --save /tmp/goal0.pt
     python benchmarks/greedy_failures.py /tmp/goal0.pt hierac_envs/Goal-v0 --by-start 1   # the player's y
+
+With ``--first-action``, every episode's first step takes that action (``[option, [parameters]]`` for a
+one-of root, in the env's own units) and the greedy policy plays on from there (the reports count its steps
+only; ``--by-start``'s first option is its first): whether a plan's first step is what the policy lacks from
+those starts, or what comes after it::
+
+    python benchmarks/greedy_failures.py /tmp/goal0.pt hierac_envs/Goal-v0 --by-start 1 --first-action '[0, [0, 0]]'
 """
 
 import argparse
+import json
 
 import gymnasium as gym
 import numpy as np
@@ -53,6 +61,8 @@ def main() -> None:
     parser.add_argument("--by-start", type=int, metavar="FEATURE", help="greedy success over bins of this feature "
                         "of the flattened first observation")  # fmt: skip
     parser.add_argument("--bins", type=int, default=10, help="bins of --by-start (default 10)")
+    parser.add_argument("--first-action", type=json.loads, metavar="JSON", help="the first step's action, "
+                        "[option, [parameters]] (the greedy policy takes every later step)")  # fmt: skip
     args = parser.parse_args()
     agent = load_agent(args.agent)
     if args.by_node:
@@ -68,8 +78,12 @@ def main() -> None:
     for episode in range(args.episodes):
         obs, info = env.reset(seed=args.seed + episode)
         first = obs
-        options = []
         done = False
+        if args.first_action is not None:  # a step the policy did not choose: not in options nor in params
+            forced = (int(args.first_action[0]), np.asarray(args.first_action[1], np.float32))
+            obs, _, terminated, truncated, info = env.step(forced)
+            done = terminated or truncated
+        options = []  # the root option of each greedy step
         while not done:
             action = agent.act(obs, info)
             options.append(int(action[0]))
@@ -79,7 +93,7 @@ def main() -> None:
         shares += np.bincount(options, minlength=len(names))
         if args.by_start is not None:
             feature = gym.spaces.flatten(env.observation_space, first)[args.by_start]
-            starts.append((float(feature), bool(info.get("success")), options[0]))
+            starts.append((float(feature), bool(info.get("success")), options[0] if options else forced[0]))
         if info.get("success"):
             continue
         failures += 1
@@ -95,8 +109,9 @@ def main() -> None:
     print(f"{failures} of {args.episodes} greedy episodes failed; {stalls} ended in a stall (one option for the "
           f"last {args.stall} steps)" + (f", where sampling leaves it with probability {np.mean(other):.2f} on "
           f"average" if other else ""))  # fmt: skip
-    shares /= shares.sum()
-    print("root options over every greedy step: " + ", ".join(f"{n} {p:.2f}" for n, p in zip(names, shares)))
+    if shares.any():  # none where every episode ended at a --first-action step
+        shares /= shares.sum()
+        print("root options over every greedy step: " + ", ".join(f"{n} {p:.2f}" for n, p in zip(names, shares)))
     params.report()
     if starts:
         by_start(starts, args.by_start, args.bins, names)
