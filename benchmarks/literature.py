@@ -32,7 +32,7 @@ from hierac.table import Task, describe, table_cell, write_plots
 # representation on 20,000 episodes (Goal, Hard Goal; 5,000 on the others) of an untrained agent, outside the
 # steps it reports (HyAR_RL/main_embedding_*.py). Every Goal and Hard Goal agent of both codes sees gym-goal's
 # state with three features added (GoalObservationWrapper: the keeper-to-ball direction and the keeper's
-# projection onto the goal line); hierac's cells see the env's state alone.
+# projection onto the goal line); hierac's cells see the env's state alone except in the *_features tasks.
 PUBLISHED: dict[str, dict[str, str]] = {
     "platform": {"MP-DQN": "0.987", "HyAR: HPPO": "0.80", "HyAR: PDQN": "0.93", "HyAR-TD3": "0.98 ± 0.01",
                  "CHDP": "99.7%"},
@@ -48,11 +48,16 @@ PUBLISHED: dict[str, dict[str, str]] = {
         for kind in ("", "_factored")
     },
 }  # fmt: skip
+# the published Goal agents saw the added features: their figures stand beside both rows
+PUBLISHED |= {f"{name}_features": PUBLISHED[name] for name in ("goal", "hard_goal")}
 # the published budgets: HyAR trains Platform and Goal for 2-3 x 10^5 env steps, Hard Move for 10^6
 TASKS: dict[str, Task] = {
     "platform": Task("hierac_envs/Platform-v0", "platform", 300_000),
     "goal": Task("hierac_envs/Goal-v0", "goal", 300_000),
     "hard_goal": Task("hierac_envs/HardGoal-v0", "hard_goal", 300_000),
+    # the same with the published agents' three added features (hierac_envs.goal.added_features)
+    "goal_features": Task("hierac_envs/GoalFeatures-v0", "goal", 300_000),
+    "hard_goal_features": Task("hierac_envs/HardGoalFeatures-v0", "hard_goal", 300_000),
     **{
         f"hard_move{kind}{'' if n == 4 else f'_{n}'}": Task(
             f"hierac_envs/HardMove{env_kind}{'' if n == 4 else n}-v0",
@@ -77,7 +82,8 @@ def write_report(cells: list[dict[str, Any]], out: Path, command: str) -> Path:
         "Platform, Goal and Hard Goal; HyAR-TD3 first trains its action representation on 20,000 episodes (Goal, "
         "Hard Goal; 5,000 on the others) that its steps do not count; every published Goal and Hard Goal agent "
         "sees three features added to the state (the keeper-to-ball direction, the keeper's projection onto the "
-        "goal line), where hierac's cells see the env's state alone. CHDP's code was not checked. Config: what "
+        "goal line), which hierac's cells see only in the rows goal_features and hard_goal_features "
+        "(`hierac_envs/GoalFeatures-v0`, `HardGoalFeatures-v0`). CHDP's code was not checked. Config: what "
         "the H-PPO cells "
         "trained with, against today's `HPPOConfig()` (\"not recorded\": a cell written before cells recorded "
         "their config, with the defaults of its commit).", "",

@@ -36,6 +36,8 @@ HEURISTICS: dict[str, Policy | None] = {
     "hierac_envs/Platform-v0": None,
     "hierac_envs/Goal-v0": goal,
     "hierac_envs/HardGoal-v0": goal,
+    "hierac_envs/GoalFeatures-v0": goal,
+    "hierac_envs/HardGoalFeatures-v0": goal,
     **{f"hierac_envs/HardMove{n}-v0": hard_move for n in ("", 6, 8, 10)},
     **{f"hierac_envs/HardMoveFactored{n}-v0": None for n in ("", 6, 8, 10)},
 }

@@ -28,6 +28,14 @@ _TASKS = [
 
 for _name, _entry_point, _max_steps in _TASKS:
     register(id=f"hierac_envs/{_name}", entry_point=_entry_point, max_episode_steps=_max_steps)
+# Goal and Hard Goal with the three features MP-DQN and HyAR add to the state for their agents
+for _name, _env in (("Goal", "GoalEnv"), ("HardGoal", "HardGoalEnv")):
+    register(
+        id=f"hierac_envs/{_name}Features-v0",
+        entry_point=f"hierac_envs.goal:{_env}",
+        max_episode_steps=100,
+        kwargs={"features": True},
+    )
 # Hard Move with the other actuator counts the papers report on (HardMove-v0 has n = 4), flat and factored
 for _n in (6, 8, 10):
     for _kind in ("", "Factored"):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Any, cast
 
 import gymnasium as gym
@@ -27,7 +29,6 @@ from ._goal_physics import (
     bound,
 )
 
-STATE_SIZE = 14  # gym-goal's state features (GoalSim.state)
 MAX_FRAMES = 200  # gym-goal's Discrete(200) frame counter; the observation caps it at 199 (see the docstring)
 KICK_TO_LOW, KICK_TO_HIGH = (0.0, -PITCH_WIDTH / 2), (PITCH_LENGTH, PITCH_WIDTH / 2)  # gym-goal's bounds
 SHOT_X = GOAL_LINE + BALL.size  # shots aim at this x, just behind the goal line
@@ -55,11 +56,15 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
     _ENV_ID = ""
     _OPTION_NAMES: tuple[str, ...] = ()
 
-    def __init__(self, render_mode: str | None, action_space: spaces.OneOf) -> None:
+    def __init__(self, render_mode: str | None, action_space: spaces.OneOf, features: bool) -> None:
         self._setup_rendering(render_mode, self._ENV_ID, FIELD_X, FIELD_Y, RENDER_PX_PER_UNIT)
         self.action_space = action_space
+        self.features = features
         low = [*POS_LOW, -1.0, -1.0, -PLAYER_O_MAX, *POS_LOW, -1.0, -1.0, -np.pi, *POS_LOW, -3.0, -3.0]
         high = [*POS_HIGH, 1.0, 1.0, PLAYER_O_MAX, *POS_HIGH, 1.0, 1.0, np.pi, *POS_HIGH, 3.0, 3.0]
+        if features:  # the wrapper's bounds: a unit vector, then the projection's clip
+            low += [-1.0, -1.0, -GOAL_HALF_WIDTH]
+            high += [1.0, 1.0, 2 * GOAL_HALF_WIDTH]
         self.observation_space = spaces.Tuple(
             (
                 spaces.Box(low=np.array(low, np.float32), high=np.array(high, np.float32), dtype=np.float32),
@@ -123,7 +128,10 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
         return self._observation(), reward, terminated, False, self._info(success)
 
     def _observation(self) -> tuple[np.ndarray, int]:
-        return np.fromiter(self.sim.state(), np.float32, STATE_SIZE), min(self._frames, MAX_FRAMES - 1)
+        state = self.sim.state()
+        if self.features:
+            state += added_features(state)
+        return np.array(state, np.float32), min(self._frames, MAX_FRAMES - 1)
 
     def _info(self, success: bool) -> dict[str, Any]:
         return {"success": success, "frames": self._frames}
@@ -147,6 +155,24 @@ class _GoalBase(CanvasRenderMixin, gym.Env):
         canvas.text((16, 8), label, TEXT_RGB, scale=2)
         canvas.text((16, 28), f"STEP {self._time}  FRAMES {self._frames}", TEXT_RGB, scale=2)
         return canvas.to_array()
+
+
+def added_features(state: Sequence[float]) -> tuple[float, float, float]:
+    """The three features that MP-DQN and HyAR add to a 14-feature state for their agents (their
+    ``GoalObservationWrapper``): the unit vector from the keeper to the ball, and the y at which the line
+    through keeper and ball meets the goal line (x = 20), clipped into [-7.01, 14.02] as theirs is (its upper
+    clip is the goal's full width). With keeper and ball at one x the projection is a post, as theirs (-7.01
+    when the ball is above the keeper); a ball on the keeper (their direction is NaN there) gives (0, 0)."""
+    kx, ky, bx, by = state[5], state[6], state[10], state[11]
+    dx, dy = bx - kx, by - ky
+    norm = math.hypot(dx, dy)
+    direction = (dx / norm, dy / norm) if norm > 0.0 else (0.0, 0.0)
+    if dx == 0.0:
+        projection = -GOAL_HALF_WIDTH if ky < by else GOAL_HALF_WIDTH
+    else:
+        grad = dy / dx
+        projection = min(max(grad * GOAL_LINE + by - grad * bx, -GOAL_HALF_WIDTH), 2 * GOAL_HALF_WIDTH)
+    return (*direction, projection)
 
 
 def _box(low: tuple[float, ...], high: tuple[float, ...]) -> spaces.Box:
@@ -202,7 +228,9 @@ class GoalEnv(_GoalBase):
     gym-goal's bounds do not hold (the ball enters the net at x > 20, the player's orientation adds up its
     turns), so the Box is wider. Its frame counter can pass 199 (a shot the keeper does not stop takes its
     frames until the episode ends): the observation reports at most 199, ``info["frames"]`` the true count.
-    MP-DQN and HyAR feed their agents the state alone, with three added features (GoalObservationWrapper).
+    MP-DQN and HyAR feed their agents the state with three added features (their GoalObservationWrapper);
+    ``features=True`` (``hierac_envs/GoalFeatures-v0``) appends them to the Box as indices 14-16
+    (:func:`added_features`).
     ## Rewards
 
     50 for a goal; on any other end, minus the ball's distance to the goal mouth; 0 otherwise.
@@ -225,9 +253,10 @@ class GoalEnv(_GoalBase):
 
     ## Arguments
 
-    ``gymnasium.make("hierac_envs/Goal-v0", render_mode=None)``; ``render_mode`` is ``"rgb_array"`` (the
-    pitch, keeper with its catch radius, ball, player with its kickable radius, the last target) or
-    ``"human"``. ``info`` holds ``success`` (bool) and ``frames`` (int).
+    ``gymnasium.make("hierac_envs/Goal-v0", render_mode=None, features=False)``; ``render_mode`` is
+    ``"rgb_array"`` (the pitch, keeper with its catch radius, ball, player with its kickable radius, the last
+    target) or ``"human"``; ``features`` adds the published agents' three features to the observation (above;
+    ``hierac_envs/GoalFeatures-v0`` sets it). ``info`` holds ``success`` (bool) and ``frames`` (int).
 
     Over 200 seeded episodes (``python benchmarks/success_rates.py``) uniformly random actions score 0.0%
     (mean return −8.13; HardGoal-v0: 0.0%, −7.61); :func:`heuristic`, a three-step plan, wins 51.5% on both.
@@ -240,9 +269,9 @@ class GoalEnv(_GoalBase):
     _ENV_ID = "hierac_envs/Goal-v0"
     _OPTION_NAMES = ("kick_to", "shoot_goal_left", "shoot_goal_right")
 
-    def __init__(self, render_mode: str | None = None) -> None:
+    def __init__(self, render_mode: str | None = None, features: bool = False) -> None:
         shot = _box((-GOAL_HALF_WIDTH,), (GOAL_HALF_WIDTH,))
-        super().__init__(render_mode, spaces.OneOf((_box(KICK_TO_LOW, KICK_TO_HIGH), shot, shot)))
+        super().__init__(render_mode, spaces.OneOf((_box(KICK_TO_LOW, KICK_TO_HIGH), shot, shot)), features)
 
     def _target(self, index: int, params: np.ndarray) -> tuple[float, float, bool]:
         if index == 0:
@@ -277,7 +306,8 @@ class HardGoalEnv(_GoalBase):
 
     ## Observation Space
 
-    Goal-v0's. HyAR's agents see the state alone with three added features (GoalObservationWrapper), scaled.
+    Goal-v0's, with the same ``features`` switch (``hierac_envs/HardGoalFeatures-v0``). HyAR's agents see the
+    state with the three added features (GoalObservationWrapper), scaled.
 
     ## Rewards, Starting State, Episode End
 
@@ -285,7 +315,7 @@ class HardGoalEnv(_GoalBase):
 
     ## Arguments
 
-    ``gymnasium.make("hierac_envs/HardGoal-v0", render_mode=None)``, as Goal-v0.
+    ``gymnasium.make("hierac_envs/HardGoal-v0", render_mode=None, features=False)``, as Goal-v0.
 
     ## Version History
 
@@ -295,9 +325,9 @@ class HardGoalEnv(_GoalBase):
     _ENV_ID = "hierac_envs/HardGoal-v0"
     _OPTION_NAMES = ("kick_to", *(f"shoot_{side}_{k}" for side in ("left", "right") for k in range(1, 6)))
 
-    def __init__(self, render_mode: str | None = None) -> None:
+    def __init__(self, render_mode: str | None = None, features: bool = False) -> None:
         shots = tuple(_box((-1.0,), (1.0,)) for _ in range(10))
-        super().__init__(render_mode, spaces.OneOf((_box(KICK_TO_LOW, KICK_TO_HIGH), *shots)))
+        super().__init__(render_mode, spaces.OneOf((_box(KICK_TO_LOW, KICK_TO_HIGH), *shots)), features)
 
     def _target(self, index: int, params: np.ndarray) -> tuple[float, float, bool]:
         if index == 0:

@@ -24,7 +24,7 @@ from episodes import success_rate
 from replay import load_runs, replay
 
 from hierac_envs._goal_physics import GOAL_HALF_WIDTH, MAX_TIME
-from hierac_envs.goal import SHOT_BANDS, SHOT_X, GoalEnv, HardGoalEnv, heuristic
+from hierac_envs.goal import SHOT_BANDS, SHOT_X, GoalEnv, HardGoalEnv, added_features, heuristic
 
 RUNS = {"goal": load_runs("goal"), "hard_goal": load_runs("hard_goal")}
 ENVS = {"goal": GoalEnv, "hard_goal": HardGoalEnv}
@@ -111,3 +111,42 @@ def test_hard_goal_shot_at_inverts_the_bands(y: float) -> None:
 def test_hard_goal_has_no_shot_between_its_bands() -> None:
     with pytest.raises(ValueError, match="no shot aims at y = 0.5"):
         HardGoalEnv().shot_at(0.5)
+
+
+def _state(keeper: tuple[float, float], ball: tuple[float, float]) -> np.ndarray:
+    state = np.zeros(14)
+    state[[5, 6]], state[[10, 11]] = keeper, ball
+    return state
+
+
+@pytest.mark.parametrize(
+    ("keeper", "ball", "expected"),
+    [
+        # the line y = 15 - x through the keeper (15, 0) and the ball (10, 5) meets the goal line at y = -5
+        ((15.0, 0.0), (10.0, 5.0), (-(0.5**0.5), 0.5**0.5, -5.0)),
+        ((15.0, 0.0), (10.0, -10.0), (-(0.2**0.5), -(0.8**0.5), 10.0)),  # past the post, under the clip 14.02
+        ((15.0, 0.0), (12.0, -12.0), (-3 / 153**0.5, -12 / 153**0.5, 14.02)),  # y = 20 there: clipped
+        ((15.0, 0.0), (10.0, 10.0), (-(0.2**0.5), 0.8**0.5, -7.01)),  # y = -10: clipped at -7.01
+        ((10.0, 0.0), (10.0, 3.0), (0.0, 1.0, -7.01)),  # one x: a post, as MP-DQN's keeper_projection
+        ((10.0, 3.0), (10.0, 0.0), (0.0, -1.0, 7.01)),
+        ((10.0, 3.0), (10.0, 3.0), (0.0, 0.0, 7.01)),  # the ball on the keeper: no direction
+    ],
+)
+def test_added_features_are_the_published_wrappers(
+    keeper: tuple[float, float], ball: tuple[float, float], expected: tuple[float, float, float]
+) -> None:
+    assert added_features(_state(keeper, ball)) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize("env", ["Goal", "HardGoal"])
+def test_features_extend_the_faithful_observation(env: str) -> None:
+    plain, featured = gym.make(f"hierac_envs/{env}-v0"), gym.make(f"hierac_envs/{env}Features-v0")
+    plain.action_space.seed(0)
+    observations = [(plain.reset(seed=7)[0], featured.reset(seed=7)[0])]
+    for _ in range(3):
+        action = plain.action_space.sample()
+        observations.append((plain.step(action)[0], featured.step(action)[0]))
+    for (state, frames), (extended, extended_frames) in observations:
+        assert extended.shape == (17,) and frames == extended_frames
+        np.testing.assert_array_equal(extended[:14], state)
+        assert extended[14:] == pytest.approx(added_features(state.astype(np.float64)), abs=1e-5)

@@ -36,6 +36,8 @@ TASKS = [
     ("hierac_envs/Platform-v0", "hierac_envs.platform", "platform.yaml"),
     ("hierac_envs/Goal-v0", "hierac_envs.goal", "goal.yaml"),
     ("hierac_envs/HardGoal-v0", "hierac_envs.goal", "hard_goal.yaml"),
+    ("hierac_envs/GoalFeatures-v0", "hierac_envs.goal", "goal.yaml"),
+    ("hierac_envs/HardGoalFeatures-v0", "hierac_envs.goal", "hard_goal.yaml"),
     ("hierac_envs/HardMove-v0", "hierac_envs.hard_move", "hard_move.yaml"),
     ("hierac_envs/HardMove10-v0", "hierac_envs.hard_move", "hard_move_10.yaml"),
     ("hierac_envs/HardMoveFactored-v0", "hierac_envs.hard_move", "hard_move_factored.yaml"),
