@@ -171,6 +171,13 @@ class HPPOConfig(BaseModel):
         "off it, while one whose best value is inside keeps exploring there. At 0, Platform and Half Field "
         "Football each lost a seed (results/tuning.md).",
     )
+    mean_bound_encoder: bool = Field(
+        False,
+        description="Whether mean_bound_coef's penalty also moves the shared encoder (True) or only each Gaussian "
+        "head's mean layer (False, the default): through the encoder it reaches the option heads that read it, "
+        "and on Hard Move, whose best forces lie on their bounds, it changed the option chosen (results/tuning.md, "
+        '"The bound penalty on the heads alone").',
+    )
     # runtime
     torch_threads: int = Field(1, ge=1, description="torch.set_num_threads during training (1 is fastest here).")
 
@@ -224,12 +231,14 @@ def saved_config(fields: dict[str, Any]) -> dict[str, Any]:
     the target, one without ``max_std`` with no cap on a Gaussian's std, one without ``pull_measure`` with the
     pull on the entropy, one without ``ent_stop_frac`` or ``late_ent_coef`` with ent_coef to the end, one without
     ``mean_bound_coef`` with no penalty on Gaussian means past their bounds, one with that penalty on but without
-    ``mean_bound_margin`` with it from the bound itself (without the penalty the margin is unused: today's)."""
+    ``mean_bound_margin`` with it from the bound itself, one without ``mean_bound_encoder`` with it through the
+    encoder (without the penalty the margin and the encoder's part are unused: today's)."""
     before = {"state_std": False, "target_entropy": None, "entropy_ceiling": None, "max_std": None,
               "pull_measure": "entropy", "ent_stop_frac": 1.0, "late_ent_coef": 0.0,
               "mean_bound_coef": 0.0}  # fmt: skip
     if fields.get("mean_bound_coef", 0.0) > 0:
         before["mean_bound_margin"] = 0.0
+        before["mean_bound_encoder"] = True
     return {**before, **fields}
 
 

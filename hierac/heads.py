@@ -138,6 +138,7 @@ class GaussianHead(Head):
         self.state_std = config.state_std
         self.log_std_range = (math.log(config.min_std), None if config.max_std is None else math.log(config.max_std))
         self.bound_margin = config.mean_bound_margin
+        self.bound_encoder = config.mean_bound_encoder
         self.mean = init_layer(nn.Linear(in_dim, size), 0.01)
         self.log_std: nn.Linear | nn.Parameter  # a Linear if state_std, else a Parameter
         if self.state_std:  # a linear layer: its many weights move the log-std far faster than one parameter
@@ -162,9 +163,10 @@ class GaussianHead(Head):
         return gaussian_terms(self.mean(x), self._raw_log_std(x), action, self.log_std_range, entropy)
 
     def bound_excess(self, x: torch.Tensor) -> torch.Tensor:
-        """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std."""
+        """(B,) :func:`bound_excess` of the means, with ``config.mean_bound_margin`` of the std; ``x`` detached
+        unless ``config.mean_bound_encoder``, so that a penalty on it moves only the mean layer."""
         std = self._raw_log_std(x).clamp(*self.log_std_range).exp()  # (B, m) or (m,): broadcast over the means
-        return bound_excess(self.mean(x), std, self.bound_margin)
+        return bound_excess(self.mean(x if self.bound_encoder else x.detach()), std, self.bound_margin)
 
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.mean)

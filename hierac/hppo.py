@@ -24,7 +24,8 @@ distance by which Gaussian node g's means lie past their bounds beyond ``mean_bo
 summed over g's active steps and divided by the batch size as the surrogate: the codec clips every sample of a
 mean past a bound onto the bound, so those samples all do the same and carry no gradient back inside, and the
 mean would drift on. The margin leaves a mean free to sit just past a bound that is the task's best value, with
-a sixth of its samples still inside.
+a sixth of its samples still inside. The penalty moves each head's mean layer, not the shared encoder
+(``mean_bound_encoder``), so it does not reach the choices of the discrete heads that read the encoder too.
 """
 
 from __future__ import annotations

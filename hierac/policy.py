@@ -132,7 +132,7 @@ class HybridActorCritic(nn.Module):
         # _wide_groups took ContinuousHeads with no von Mises part: each is one GaussianHead
         heads = cast("list[GaussianHead]", [self.heads[name].gaussian for name in group.names])
 
-        def linear(layers: list[nn.Linear]) -> torch.Tensor:
+        def linear(layers: list[nn.Linear], x: torch.Tensor = x) -> torch.Tensor:
             weight = torch.stack([layer.weight for layer in layers])[member]  # (R, m, in)
             return (weight @ x.unsqueeze(-1)).squeeze(-1) + torch.stack([layer.bias for layer in layers])[member]
 
@@ -146,6 +146,8 @@ class HybridActorCritic(nn.Module):
         if not excess:
             return rows, group.positions[member], log_prob, ent, None
         std = log_std.clamp(*heads[0].log_std_range).exp()
+        if not heads[0].bound_encoder:  # as GaussianHead.bound_excess: the penalty moves the mean layers alone
+            mean = linear([head.mean for head in heads], x.detach())
         return rows, group.positions[member], log_prob, ent, bound_excess(mean, std, heads[0].bound_margin)
 
     def value(self, obs: torch.Tensor) -> torch.Tensor:

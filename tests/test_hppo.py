@@ -321,6 +321,28 @@ def test_a_mean_past_its_bound_is_pulled_back_on_the_nodes_active_steps_and_one_
     torch.testing.assert_close(bounded_std_grad, plain_std_grad)  # the std is not widened to make room
 
 
+@pytest.mark.parametrize("options", [1, 10])  # one Gaussian head, and ten evaluated as one batched group
+@pytest.mark.parametrize("encoder", [False, True])
+def test_the_bound_penalty_moves_the_mean_layers_and_the_encoder_only_when_asked(options, encoder):
+    heads = {f"o{i}": {"kind": "continuous", "params": {"f": [-1, 1]}} for i in range(options)}
+    tree = load_tree({"name": "w", "root": {"kind": "discrete", "options": {**heads, "stop": None}}})
+    torch.manual_seed(0)
+    policy = HybridActorCritic(tree, 3, HPPOConfig(mean_bound_margin=0.0, mean_bound_encoder=encoder))
+    assert len(policy.groups) == (options > 1)
+    with torch.no_grad():
+        for i in range(options):
+            policy.heads[f"o{i}"].gaussian.mean.bias.fill_(2.0)  # every mean past its bound
+    batch = _sampled_batch(policy, 256)
+    out = policy(batch.obs, None, batch.discrete, batch.continuous, excess=True)
+    (out.excess * out.active).sum().backward()
+    gaussian = [k for k, info in enumerate(policy.layout.head_nodes) if info.kind == "continuous"]
+    assert (out.excess[:, gaussian][out.active[:, gaussian]] > 0).all()
+    for i in range(options):
+        assert policy.heads[f"o{i}"].gaussian.mean.bias.grad.abs().sum() > 0
+    encoder_grads = [p.grad for p in policy.encoder.parameters()]
+    assert all(g is None or g.abs().sum() == 0 for g in encoder_grads) != encoder
+
+
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
 
 

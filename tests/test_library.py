@@ -52,14 +52,16 @@ def test_an_agent_saved_before_a_field_existed_loads_with_what_it_trained_with()
     assert hierac.HPPOConfig().pull_measure == "least_option_log"
 
 
-def test_a_saved_config_names_only_what_differs_from_today_and_the_bound_margin_only_with_its_penalty():
+def test_a_saved_config_names_only_what_differs_from_today_and_the_bound_fields_only_with_their_penalty():
     fields = hierac.HPPOConfig().model_dump(mode="json")
-    del fields["mean_bound_coef"], fields["mean_bound_margin"]  # saved before the penalty: none, so no margin
+    del fields["mean_bound_coef"], fields["mean_bound_margin"], fields["mean_bound_encoder"]  # before the penalty
     assert config_changes(fields) == "HPPOConfig()"
     fields["mean_bound_coef"] = 0.0
     assert config_changes(fields) == "HPPOConfig()"
-    fields["mean_bound_coef"] = 1.0  # saved with the penalty, before its margin: the penalty from the bound
-    assert config_changes(fields) == "HPPOConfig(mean_bound_coef=1.0, mean_bound_margin=0.0)"
+    fields["mean_bound_coef"] = 1.0  # saved with the penalty, before its margin: from the bound, through the encoder
+    assert config_changes(fields) == "HPPOConfig(mean_bound_coef=1.0, mean_bound_margin=0.0, mean_bound_encoder=True)"
+    fields["mean_bound_margin"] = 1.0  # saved with the margin, before the encoder's part had a field
+    assert config_changes(fields) == "HPPOConfig(mean_bound_coef=1.0, mean_bound_encoder=True)"
 
 
 def test_a_codec_without_its_own_name_is_refused_before_training():
