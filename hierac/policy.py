@@ -132,13 +132,13 @@ class HybridActorCritic(nn.Module):
         # _wide_groups took ContinuousHeads with no von Mises part: each is one GaussianHead
         heads = cast("list[GaussianHead]", [self.heads[name].gaussian for name in group.names])
 
-        def linear(layers: list[nn.Linear], x: torch.Tensor = x) -> torch.Tensor:
+        def linear(layers: list[nn.Linear], inputs: torch.Tensor) -> torch.Tensor:
             weight = torch.stack([layer.weight for layer in layers])[member]  # (R, m, in)
-            return (weight @ x.unsqueeze(-1)).squeeze(-1) + torch.stack([layer.bias for layer in layers])[member]
+            return (weight @ inputs.unsqueeze(-1)).squeeze(-1) + torch.stack([layer.bias for layer in layers])[member]
 
-        mean = linear([head.mean for head in heads])
+        mean = linear([head.mean for head in heads], x)
         if heads[0].state_std:
-            log_std = linear(cast("list[nn.Linear]", [head.log_std for head in heads]))
+            log_std = linear(cast("list[nn.Linear]", [head.log_std for head in heads]), x)
         else:
             log_std = torch.stack(cast("list[torch.Tensor]", [head.log_std for head in heads]))[member]
         action = continuous[rows.unsqueeze(-1), group.columns[member]]

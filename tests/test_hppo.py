@@ -339,8 +339,8 @@ def test_the_bound_penalty_moves_the_mean_layers_and_the_encoder_only_when_asked
     assert (out.excess[:, gaussian][out.active[:, gaussian]] > 0).all()
     for i in range(options):
         assert policy.heads[f"o{i}"].gaussian.mean.bias.grad.abs().sum() > 0
-    encoder_grads = [p.grad for p in policy.encoder.parameters()]
-    assert all(g is None or g.abs().sum() == 0 for g in encoder_grads) != encoder
+    encoder_moved = any(p.grad is not None and p.grad.abs().sum() > 0 for p in policy.encoder.parameters())
+    assert encoder_moved == encoder
 
 
 TREE = load_tree(contextual.THREE_LEVEL_TREE)
