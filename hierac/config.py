@@ -98,7 +98,7 @@ class HPPOConfig(BaseModel):
         description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the distance of what pull_measure "
         "measures to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
-    pull_measure: Literal["entropy", "least_option", "least_option_log"] = Field(
+    pull_measure: Literal["entropy", "least_option", "least_option_log", "least_used_log"] = Field(
         "least_option_log",
         description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
         "'least_option', its least likely open option's probability times the number of open options (1 for "
@@ -108,7 +108,11 @@ class HPPOConfig(BaseModel):
         "number of options. 'least_option_log', the default: log k / -log p_min for k open options and the "
         "least likely one's probability p_min, the least option on the log scale of the normalised entropy (1 for "
         "uniform): a floor f keeps p_min at least k^(-1/f), every option still tried, but a node of 256 options "
-        "is held 25% uniform by the floor 0.8 where one of 3 is held 76% (results/tuning.md).",
+        "is held 25% uniform by the floor 0.8 where one of 3 is held 76% (results/tuning.md). 'least_used_log': "
+        "the same over the node's use of its options instead of in each state, log K / -log s for the least used "
+        "option's share s of the node's steps (its probability averaged over them): a node that chooses each "
+        "option with certainty in states of its own meets the floor, one that never chooses an option does not "
+        '(results/tuning.md, "A floor on the options\' use").',
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

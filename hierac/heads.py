@@ -72,12 +72,16 @@ class CategoricalHead(Head):
         log_prob = log_probs.gather(-1, action.unsqueeze(-1)).squeeze(-1)
         return log_prob, -(log_probs.exp() * log_probs).sum(dim=-1) if entropy else None
 
+    def option_probs(self, x: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
+        """(B, k): each option's probability, 0 where masked."""
+        logits = self.logits(x)
+        return torch.softmax(logits if mask is None else logits.masked_fill(~mask, MASKED_LOGIT), dim=-1)
+
     def least_option(self, x: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
         """(B,): the least likely open option's probability times the number of open options (1 for uniform)."""
-        logits = self.logits(x)
+        probs = self.option_probs(x, mask)
         if mask is None:
-            return torch.softmax(logits, dim=-1).min(dim=-1).values * logits.shape[-1]
-        probs = torch.softmax(logits.masked_fill(~mask, MASKED_LOGIT), dim=-1)
+            return probs.min(dim=-1).values * probs.shape[-1]
         return probs.masked_fill(~mask, 1.0).min(dim=-1).values * mask.sum(-1)
 
     def sampler(self) -> Sampler:

@@ -11,7 +11,10 @@ ceiling ``hi``; without a ceiling ``lo = hi``. With ``pull_measure: least_option
 of k times the least likely open option's probability (k options open; 1 for uniform too), so that a floor
 keeps every option tried rather than only the entropy up; with ``least_option_log``, the default, it is the
 mean of ``log k / -log p_min``, the same least option on the entropy's log scale, so that a floor holds a node
-of many options (a flat tree of 2^n actions) less uniform than one of few. A fixed weight on the raw entropy
+of many options (a flat tree of 2^n actions) less uniform than one of few; with ``least_used_log`` it is one
+number per node and minibatch, ``log K / -log s`` for the share s of the node's steps on which its least used
+option would be chosen (:func:`least_used_log`), so that a node sharp in every state but using every option
+somewhere is not pulled. A fixed weight on the raw entropy
 means different things for nodes of 2 and of 20 options and at different points of training; the target says
 how random each discrete choice should be. The defaults make it a stiff floor alone on the least option, from
 0.8 down to 0 by half the run: every option is tried until the task takes off; from there an entropy penalty
@@ -102,6 +105,33 @@ def open_log_sizes(policy: HybridActorCritic, masks: torch.Tensor | None) -> tor
     return torch.stack(columns, -1)
 
 
+def least_used_log(
+    policy: HybridActorCritic,
+    option_probs: tuple[torch.Tensor | None, ...],
+    masks: torch.Tensor | None,
+    choosing: torch.Tensor,
+) -> torch.Tensor:
+    """(n_heads,): for each discrete node ``log K / -log p``, p the share of its steps on which the least used
+    option would be chosen (each option's probability averaged over the ``choosing`` steps where it is open), K
+    the options open on any of them; 0 for the other nodes. A node that chooses each option with certainty in
+    states of its own scores as high as a uniform one: what it measures is use over the states, not randomness
+    in each."""
+    measures = []
+    for column, (info, probs) in enumerate(zip(policy.layout.head_nodes, option_probs, strict=True)):
+        if probs is None:
+            measures.append(choosing.new_zeros(()))
+            continue
+        weight = choosing[:, column].unsqueeze(-1)  # (B, 1)
+        opened = weight.expand_as(probs) if masks is None else masks[:, policy.layout.mask_slices[info.name]] * weight
+        steps = opened.sum(0)  # (k,) steps on which each option was open
+        share = (probs * weight).sum(0) / steps.clamp(min=1)
+        open_any = steps > 0
+        least = share.masked_fill(~open_any, 1.0).min()
+        log_size = open_any.sum().clamp(min=1).float().log()
+        measures.append(log_size / (-least.clamp(min=1e-30).log()).clamp(min=1e-8))
+    return torch.stack(measures)
+
+
 def hppo_loss(
     policy: HybridActorCritic,
     mb: Batch,
@@ -112,8 +142,9 @@ def hppo_loss(
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
     least_option = config.pull_measure != "entropy"
-    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option,
-                 excess=config.mean_bound_coef > 0)  # fmt: skip
+    used = config.pull_measure == "least_used_log"
+    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option and not used,
+                 option_probs=used, excess=config.mean_bound_coef > 0)  # fmt: skip
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
     n = mb.valid.sum().clamp(min=1)
@@ -163,6 +194,8 @@ def hppo_loss(
         if config.pull_measure == "least_option_log":  # log k / -log p_min, on the normalised entropy's log scale
             least = log_size / (log_size - least.clamp(min=1e-30).log()).clamp(min=1e-8)
         measure = (least * choosing).sum(0) / n_choosing.clamp(min=1)
+    if out.option_probs is not None:
+        measure = least_used_log(policy, out.option_probs, mb.masks, choosing)
     if band is not None:
         pulled = n_choosing > 0
         floor, ceiling = band

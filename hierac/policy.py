@@ -29,6 +29,9 @@ class PolicyOutput(NamedTuple):
     # (B, n_heads): a discrete node's least open option's probability times the number open, 0 elsewhere; None
     # when not asked for
     least_option: torch.Tensor | None = None
+    # per head: a discrete node's (B, k) option probabilities (0 where masked), None for other nodes; None when
+    # not asked for
+    option_probs: tuple[torch.Tensor | None, ...] | None = None
     # (B, n_heads): a continuous node's Gaussian means past their bounds (heads.bound_excess), 0 elsewhere; None
     # when not asked for
     excess: torch.Tensor | None = None
@@ -163,6 +166,7 @@ class HybridActorCritic(nn.Module):
         continuous: torch.Tensor,
         entropy: bool = True,
         least_option: bool = False,
+        option_probs: bool = False,
         excess: bool = False,
     ) -> PolicyOutput:
         """Evaluate the given actions: every node's log-probability (and entropy), the executed path, V(s).
@@ -174,6 +178,7 @@ class HybridActorCritic(nn.Module):
             continuous: (B, n_continuous) raw samples in the normalised space (the actor's output).
             entropy: compute the entropies (``PolicyOutput.entropy`` is None otherwise).
             least_option: compute ``PolicyOutput.least_option`` (None otherwise).
+            option_probs: compute ``PolicyOutput.option_probs`` (None otherwise).
             excess: compute ``PolicyOutput.excess`` (None otherwise).
         """
         layout = self.layout
@@ -182,9 +187,11 @@ class HybridActorCritic(nn.Module):
         idle = (~active.any(0)).tolist()
         zeros = features.new_zeros(obs.shape[0])
         log_probs, entropies, least, excesses = [], [], [], []
+        probs: list[torch.Tensor | None] = []
         for column, info in enumerate(layout.head_nodes):
             least.append(zeros)
             excesses.append(zeros)
+            probs.append(None)
             if idle[column] or column in self.grouped:  # on no row's path: its terms are weighted 0
                 log_probs.append(zeros)
                 entropies.append(zeros)
@@ -202,6 +209,8 @@ class HybridActorCritic(nn.Module):
             log_prob, node_entropy = head(x, mask, action, entropy)
             if least_option and isinstance(head, CategoricalHead):
                 least[-1] = head.least_option(x, mask)
+            if option_probs and isinstance(head, CategoricalHead):
+                probs[-1] = head.option_probs(x, mask)
             if excess and isinstance(head, ContinuousHead):
                 excesses[-1] = head.bound_excess(x)
             log_probs.append(log_prob)
@@ -224,6 +233,7 @@ class HybridActorCritic(nn.Module):
             active=active,
             value=self.value(obs),
             least_option=torch.stack(least, -1) if least_option else None,
+            option_probs=tuple(probs) if option_probs else None,
             excess=node_excess,
         )
 

@@ -173,7 +173,7 @@ def _pull_on_a_starved_option(**config):
 
 def test_a_floor_on_the_least_option_lifts_an_option_that_an_entropy_floor_leaves_starved():
     assert (_pull_on_a_starved_option(pull_measure="entropy") == 0).all()  # the entropy is above the floor: no pull
-    for measure in ("least_option", "least_option_log"):
+    for measure in ("least_option", "least_option_log", "least_used_log"):
         pull = _pull_on_a_starved_option(pull_measure=measure)
         assert pull[2] < 0, (measure, pull)  # gradient descent raises the starved option's logit
 
@@ -206,6 +206,31 @@ def test_least_option_is_one_for_uniform_and_counts_only_open_options():
     with torch.no_grad():
         np.testing.assert_allclose(head.least_option(x, mask), [0.0, 1.0], atol=1e-6)  # the masked one: not counted
         np.testing.assert_allclose(head.least_option(x, None), [0.0, 0.0], atol=1e-6)
+
+
+def test_least_used_measures_use_over_the_states_not_randomness_in_each():
+    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    layout = policy.layout
+    column = [info.name for info in layout.head_nodes].index("action")
+    choosing = torch.zeros(4, len(layout.head_nodes))
+    choosing[:, column] = 1.0
+
+    def measure(probs, masks=None):
+        option_probs = tuple(torch.tensor(probs) if i == column else None for i in range(len(layout.head_nodes)))
+        return hppo.least_used_log(policy, option_probs, masks, choosing)[column].item()
+
+    certain = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]  # each option in its states
+    np.testing.assert_allclose(measure([[1 / 3] * 3] * 4), 1.0, rtol=1e-6)  # uniform
+    np.testing.assert_allclose(measure(certain), np.log(3) / np.log(4), rtol=1e-6)  # the least used: 1 step in 4
+    assert measure([[1.0, 0.0, 0.0]] * 4) < 0.02  # one option everywhere: the others never used
+    masks = torch.ones(4, layout.n_mask, dtype=torch.bool)
+    masks[:, layout.mask_slices["action"].start + 2] = False  # the third option closed everywhere: K = 2
+    halves = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 0.0]]
+    np.testing.assert_allclose(measure(halves, masks), 1.0, rtol=1e-6)
+    masks[:2, layout.mask_slices["action"].start + 1] = False  # the second open on the last two steps alone
+    np.testing.assert_allclose(measure(halves, masks), 1.0, rtol=1e-6)  # used on every step it was open
+    choosing[1:, column] = 0.0  # only the first step chose: the second option was never open there
+    np.testing.assert_allclose(measure(halves, masks), 0.0, atol=1e-6)  # one option open: log 1 = 0
 
 
 def test_open_log_sizes_count_the_options_a_mask_leaves():
