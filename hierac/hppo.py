@@ -111,7 +111,7 @@ def least_used_log(
     masks: torch.Tensor | None,
     choosing: torch.Tensor,
 ) -> torch.Tensor:
-    """(n_heads,): for each discrete node ``log K / -log p``, p the share of its steps on which the least used
+    """(n_heads,): for each discrete node ``log K / -log s``, s the share of its steps on which the least used
     option would be chosen (each option's probability averaged over the ``choosing`` steps where it is open), K
     the options open on any of them; 0 for the other nodes. A node that chooses each option with certainty in
     states of its own scores as high as a uniform one: what it measures is use over the states, not randomness
