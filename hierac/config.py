@@ -98,7 +98,7 @@ class HPPOConfig(BaseModel):
         description="Weight of the pull: entropy_pull / 2 * d^2 per discrete node, d the distance of what pull_measure "
         "measures to [target_entropy, entropy_ceiling] (to target_entropy without a ceiling).",
     )
-    pull_measure: Literal["entropy", "least_option", "least_option_log", "least_used_log"] = Field(
+    pull_measure: Literal["entropy", "least_option", "least_option_log", "least_used_log", "least_used_gated"] = Field(
         "least_option_log",
         description="What the pull on a discrete node measures: 'entropy', its normalised entropy; "
         "'least_option', its least likely open option's probability times the number of open options (1 for "
@@ -112,7 +112,9 @@ class HPPOConfig(BaseModel):
         "the same over the node's use of its options instead of in each state, log K / -log s for the least used "
         "option's share s of the node's steps (its probability averaged over them): a node that chooses each "
         "option with certainty in states of its own meets the floor, one that never chooses an option does not "
-        '(results/tuning.md, "A floor on the options\' use").',
+        "(results/tuning.md, \"A floor on the options' use\"). 'least_used_gated': 'least_used_log' where it "
+        "meets the floor, and where it does not, least_option_log's measure of the least used option, averaged "
+        "over the steps where it was open, so the pull lifts that option in every state.",
     )
     ratio: Literal["per_node", "joint"] = Field(
         "per_node", description="'per_node': one clipped ratio per node (H-PPO); 'joint': one of the summed log-probs."

@@ -14,7 +14,8 @@ mean of ``log k / -log p_min``, the same least option on the entropy's log scale
 of many options (a flat tree of 2^n actions) less uniform than one of few; with ``least_used_log`` it is one
 number per node and minibatch, ``log K / -log s`` for the share s of the node's steps on which its least used
 option would be chosen (:func:`least_used_log`), so that a node sharp in every state but using every option
-somewhere is not pulled. A fixed weight on the raw entropy
+somewhere is not pulled; ``least_used_gated`` measures that use too, but where it is under the floor measures
+the least used option in each state, so that the pull lifts it everywhere. A fixed weight on the raw entropy
 means different things for nodes of 2 and of 20 options and at different points of training; the target says
 how random each discrete choice should be. The defaults make it a stiff floor alone on the least option, from
 0.8 down to 0 by half the run: every option is tried until the task takes off; from there an entropy penalty
@@ -110,12 +111,18 @@ def least_used_log(
     option_probs: tuple[torch.Tensor | None, ...],
     masks: torch.Tensor | None,
     choosing: torch.Tensor,
+    gate: float | None = None,
 ) -> torch.Tensor:
     """(n_heads,): for each discrete node ``log K / -log s``, s the share of its steps on which the least used
     option would be chosen (each option's probability averaged over the ``choosing`` steps where it is open), K
     the options open on any of them; 0 for the other nodes. A node that chooses each option with certainty in
     states of its own scores as high as a uniform one: what it measures is use over the states, not randomness
-    in each."""
+    in each.
+
+    With ``gate`` (a floor), a node whose measure is under it scores instead the mean over those steps of
+    ``log k / -log p`` for that option (at most 1), k the options open at the step and p its probability there:
+    the pull then lifts the unused option in every state, where the share's gradient would lift it mostly in
+    the states that already choose it."""
     measures = []
     for column, (info, probs) in enumerate(zip(policy.layout.head_nodes, option_probs, strict=True)):
         if probs is None:
@@ -126,9 +133,17 @@ def least_used_log(
         steps = opened.sum(0)  # (k,) steps on which each option was open
         share = (probs * weight).sum(0) / steps.clamp(min=1)
         open_any = steps > 0
-        least = share.masked_fill(~open_any, 1.0).min()
+        least = share.masked_fill(~open_any, 2.0).argmin()
         log_size = open_any.sum().clamp(min=1).float().log()
-        measures.append(log_size / (-least.clamp(min=1e-30).log()).clamp(min=1e-8))
+        measure = log_size / (-share[least].clamp(min=1e-30).log()).clamp(min=1e-8)
+        if gate is not None and measure < gate:
+            on = opened[:, least]  # (B,) the steps that could have chosen it
+            log_k = opened.sum(-1).clamp(min=1).log()
+            # capped at 1 (uniform), so the states where the option is already likelier than 1/k do not count more
+            surprisal = torch.maximum(-probs[:, least].clamp(min=1e-30).log(), log_k)
+            state = log_k / surprisal.clamp(min=1e-8)
+            measure = (state * on).sum() / on.sum().clamp(min=1)
+        measures.append(measure)
     return torch.stack(measures)
 
 
@@ -142,7 +157,7 @@ def hppo_loss(
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
     least_option = config.pull_measure != "entropy"
-    used = config.pull_measure == "least_used_log"
+    used = config.pull_measure in ("least_used_log", "least_used_gated")
     out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option and not used,
                  option_probs=used, excess=config.mean_bound_coef > 0)  # fmt: skip
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
@@ -195,7 +210,8 @@ def hppo_loss(
             least = log_size / (log_size - least.clamp(min=1e-30).log()).clamp(min=1e-8)
         measure = (least * choosing).sum(0) / n_choosing.clamp(min=1)
     if out.option_probs is not None:
-        measure = least_used_log(policy, out.option_probs, mb.masks, choosing)
+        gate = band[0] if band is not None and config.pull_measure == "least_used_gated" else None
+        measure = least_used_log(policy, out.option_probs, mb.masks, choosing, gate)
     if band is not None:
         pulled = n_choosing > 0
         floor, ceiling = band

@@ -173,7 +173,7 @@ def _pull_on_a_starved_option(**config):
 
 def test_a_floor_on_the_least_option_lifts_an_option_that_an_entropy_floor_leaves_starved():
     assert (_pull_on_a_starved_option(pull_measure="entropy") == 0).all()  # the entropy is above the floor: no pull
-    for measure in ("least_option", "least_option_log", "least_used_log"):
+    for measure in ("least_option", "least_option_log", "least_used_log", "least_used_gated"):
         pull = _pull_on_a_starved_option(pull_measure=measure)
         assert pull[2] < 0, (measure, pull)  # gradient descent raises the starved option's logit
 
@@ -231,6 +231,25 @@ def test_least_used_measures_use_over_the_states_not_randomness_in_each():
     np.testing.assert_allclose(measure(halves, masks), 1.0, rtol=1e-6)  # used on every step it was open
     choosing[1:, column] = 0.0  # only the first step chose: the second option was never open there
     np.testing.assert_allclose(measure(halves, masks), 0.0, atol=1e-6)  # one option open: log 1 = 0
+
+
+def test_the_gated_use_floor_measures_the_least_used_option_in_each_state_under_the_gate():
+    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    layout = policy.layout
+    column = [info.name for info in layout.head_nodes].index("action")
+    choosing = torch.zeros(4, len(layout.head_nodes))
+    choosing[:, column] = 1.0
+    probs = torch.tensor([[0.8, 0.1, 0.1], [0.1, 0.8, 0.1], [0.1, 0.1, 0.8], [0.8, 0.1, 0.1]])
+    option_probs = tuple(probs if i == column else None for i in range(len(layout.head_nodes)))
+
+    def measure(gate):
+        return hppo.least_used_log(policy, option_probs, None, choosing, gate)[column].item()
+
+    used = np.log(3) / -np.log(0.275)  # the second option's share (0.1 + 0.8 + 0.1 + 0.1) / 4, the least
+    np.testing.assert_allclose(measure(None), used, rtol=1e-6)
+    np.testing.assert_allclose(measure(0.8), used, rtol=1e-6)  # over the gate: the use measure itself
+    in_states = np.log(3) / np.log(10)  # log k / -log p where it has 0.1; 1 (the cap) where it has 0.8
+    np.testing.assert_allclose(measure(0.9), (3 * in_states + 1) / 4, rtol=1e-6)
 
 
 def test_open_log_sizes_count_the_options_a_mask_leaves():
