@@ -77,13 +77,6 @@ class CategoricalHead(Head):
         logits = self.logits(x)
         return torch.softmax(logits if mask is None else logits.masked_fill(~mask, MASKED_LOGIT), dim=-1)
 
-    def least_option(self, x: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor:
-        """(B,): the least likely open option's probability times the number of open options (1 for uniform)."""
-        probs = self.option_probs(x, mask)
-        if mask is None:
-            return probs.min(dim=-1).values * probs.shape[-1]
-        return probs.masked_fill(~mask, 1.0).min(dim=-1).values * mask.sum(-1)
-
     def sampler(self) -> Sampler:
         weight, bias = numpy_view(self.logits)
 

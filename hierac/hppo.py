@@ -106,6 +106,23 @@ def open_log_sizes(policy: HybridActorCritic, masks: torch.Tensor | None) -> tor
     return torch.stack(columns, -1)
 
 
+def least_options(
+    policy: HybridActorCritic, option_probs: tuple[torch.Tensor | None, ...], masks: torch.Tensor | None, batch: int
+) -> torch.Tensor:
+    """(batch, n_heads): for each discrete node its least likely open option's probability times the number of
+    open options (1 for uniform), 0 for the other nodes and for a node on no step's path (its probs None)."""
+    columns = []
+    for info, probs in zip(policy.layout.head_nodes, option_probs, strict=True):
+        if probs is None:
+            columns.append(torch.zeros(batch))
+        elif masks is None:
+            columns.append(probs.min(dim=-1).values * probs.shape[-1])
+        else:
+            mask = masks[:, policy.layout.mask_slices[info.name]]
+            columns.append(probs.masked_fill(~mask, 1.0).min(dim=-1).values * mask.sum(-1))
+    return torch.stack(columns, -1)
+
+
 def least_used_log(
     policy: HybridActorCritic,
     option_probs: tuple[torch.Tensor | None, ...],
@@ -157,9 +174,8 @@ def hppo_loss(
     """The H-PPO loss of one minibatch and its diagnostics (per-node tensors of shape (n_heads,)); ``band`` is
     the (floor, ceiling) of ``pull_measure`` the discrete nodes are pulled into (None: no pull)."""
     least_option = config.pull_measure != "entropy"
-    used = config.pull_measure in ("least_used_log", "least_used_gated")
-    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, least_option=least_option and not used,
-                 option_probs=used, excess=config.mean_bound_coef > 0)  # fmt: skip
+    out = policy(mb.obs, mb.masks, mb.discrete, mb.continuous, option_probs=least_option,
+                 excess=config.mean_bound_coef > 0)  # fmt: skip
     active = out.active & mb.valid.unsqueeze(-1)  # (B, n_heads)
     weight = active.float()
     n = mb.valid.sum().clamp(min=1)
@@ -204,12 +220,12 @@ def hppo_loss(
     n_choosing = choosing.sum(0)
     norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
     measure = norm_entropy
-    if out.least_option is not None:
-        least = out.least_option  # k p_min
+    if out.option_probs is not None and config.pull_measure.startswith("least_option"):
+        least = least_options(policy, out.option_probs, mb.masks, mb.obs.shape[0])  # k p_min
         if config.pull_measure == "least_option_log":  # log k / -log p_min, on the normalised entropy's log scale
             least = log_size / (log_size - least.clamp(min=1e-30).log()).clamp(min=1e-8)
         measure = (least * choosing).sum(0) / n_choosing.clamp(min=1)
-    if out.option_probs is not None:
+    elif out.option_probs is not None:  # least_used_log, least_used_gated
         gate = band[0] if band is not None and config.pull_measure == "least_used_gated" else None
         measure = least_used_log(policy, out.option_probs, mb.masks, choosing, gate)
     if band is not None:

@@ -26,9 +26,6 @@ class PolicyOutput(NamedTuple):
     entropy: torch.Tensor | None  # (B, n_heads); None when not asked for
     active: torch.Tensor  # (B, n_heads) bool: is the node on the executed path
     value: torch.Tensor  # (B,)
-    # (B, n_heads): a discrete node's least open option's probability times the number open, 0 elsewhere; None
-    # when not asked for
-    least_option: torch.Tensor | None = None
     # per head: a discrete node's (B, k) option probabilities (0 where masked), None for other nodes; None when
     # not asked for
     option_probs: tuple[torch.Tensor | None, ...] | None = None
@@ -165,7 +162,6 @@ class HybridActorCritic(nn.Module):
         discrete: torch.Tensor,
         continuous: torch.Tensor,
         entropy: bool = True,
-        least_option: bool = False,
         option_probs: bool = False,
         excess: bool = False,
     ) -> PolicyOutput:
@@ -177,7 +173,6 @@ class HybridActorCritic(nn.Module):
             discrete: (B, n_discrete) int64, every discrete node's choice (the actor's output).
             continuous: (B, n_continuous) raw samples in the normalised space (the actor's output).
             entropy: compute the entropies (``PolicyOutput.entropy`` is None otherwise).
-            least_option: compute ``PolicyOutput.least_option`` (None otherwise).
             option_probs: compute ``PolicyOutput.option_probs`` (None otherwise).
             excess: compute ``PolicyOutput.excess`` (None otherwise).
         """
@@ -186,10 +181,9 @@ class HybridActorCritic(nn.Module):
         active = self.active(discrete)
         idle = (~active.any(0)).tolist()
         zeros = features.new_zeros(obs.shape[0])
-        log_probs, entropies, least, excesses = [], [], [], []
+        log_probs, entropies, excesses = [], [], []
         probs: list[torch.Tensor | None] = []
         for column, info in enumerate(layout.head_nodes):
-            least.append(zeros)
             excesses.append(zeros)
             probs.append(None)
             if idle[column] or column in self.grouped:  # on no row's path: its terms are weighted 0
@@ -207,8 +201,6 @@ class HybridActorCritic(nn.Module):
                 mask, action = None, continuous[:, layout.slices[info.index]]
             head = self.heads[info.name]
             log_prob, node_entropy = head(x, mask, action, entropy)
-            if least_option and isinstance(head, CategoricalHead):
-                least[-1] = head.least_option(x, mask)
             if option_probs and isinstance(head, CategoricalHead):
                 probs[-1] = head.option_probs(x, mask)
             if excess and isinstance(head, ContinuousHead):
@@ -232,7 +224,6 @@ class HybridActorCritic(nn.Module):
             entropy=node_entropy,
             active=active,
             value=self.value(obs),
-            least_option=torch.stack(least, -1) if least_option else None,
             option_probs=tuple(probs) if option_probs else None,
             excess=node_excess,
         )

@@ -201,11 +201,19 @@ def test_least_option_is_one_for_uniform_and_counts_only_open_options():
     with torch.no_grad():
         head.logits.weight.zero_()
         head.logits.bias.copy_(torch.tensor([0.0, 0.0, -20.0]))
+    layout = policy.layout
+    column = [info.name for info in layout.head_nodes].index("action")
     x = torch.zeros(2, head.logits.in_features)
     mask = torch.tensor([[True, True, True], [True, True, False]])
+    masks = torch.ones(2, layout.n_mask, dtype=torch.bool)
+    masks[:, layout.mask_slices["action"]] = mask
     with torch.no_grad():
-        np.testing.assert_allclose(head.least_option(x, mask), [0.0, 1.0], atol=1e-6)  # the masked one: not counted
-        np.testing.assert_allclose(head.least_option(x, None), [0.0, 0.0], atol=1e-6)
+        for given, expected in ((masks, [0.0, 1.0]), (None, [0.0, 0.0])):  # a masked option is not counted
+            probs = head.option_probs(x, None if given is None else mask)
+            option_probs = tuple(probs if i == column else None for i in range(len(layout.head_nodes)))
+            least = hppo.least_options(policy, option_probs, given, 2)
+            np.testing.assert_allclose(least[:, column], expected, atol=1e-6)
+            assert (least[:, [i for i in range(len(layout.head_nodes)) if i != column]] == 0).all()
 
 
 def test_least_used_measures_use_over_the_states_not_randomness_in_each():
