@@ -195,14 +195,28 @@ def test_the_log_least_option_is_log_k_over_the_least_options_surprisal():
     trainer.close()
 
 
-def test_least_option_is_one_for_uniform_and_counts_only_open_options():
+def _root_choosing(steps):
+    """The three-level tree's policy, the column of its root ``action`` and a ``choosing`` of ``steps`` steps on
+    each of which the root alone chose."""
     policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    column = [info.name for info in policy.layout.head_nodes].index("action")
+    choosing = torch.zeros(steps, len(policy.layout.head_nodes))
+    choosing[:, column] = 1.0
+    return policy, column, choosing
+
+
+def _at_root(policy, column, probs):
+    """``option_probs`` with the root's (B, k) probabilities and None for every other node."""
+    return tuple(probs if i == column else None for i in range(len(policy.layout.head_nodes)))
+
+
+def test_least_option_is_one_for_uniform_and_counts_only_open_options():
+    policy, column, _ = _root_choosing(2)
+    layout = policy.layout
     head = policy.heads["action"]
     with torch.no_grad():
         head.logits.weight.zero_()
         head.logits.bias.copy_(torch.tensor([0.0, 0.0, -20.0]))
-    layout = policy.layout
-    column = [info.name for info in layout.head_nodes].index("action")
     x = torch.zeros(2, head.logits.in_features)
     mask = torch.tensor([[True, True, True], [True, True, False]])
     masks = torch.ones(2, layout.n_mask, dtype=torch.bool)
@@ -210,21 +224,17 @@ def test_least_option_is_one_for_uniform_and_counts_only_open_options():
     with torch.no_grad():
         for given, expected in ((masks, [0.0, 1.0]), (None, [0.0, 0.0])):  # a masked option is not counted
             probs = head.option_probs(x, None if given is None else mask)
-            option_probs = tuple(probs if i == column else None for i in range(len(layout.head_nodes)))
-            least = hppo.least_options(policy, option_probs, given, 2)
+            least = hppo.least_options(policy, _at_root(policy, column, probs), given, 2)
             np.testing.assert_allclose(least[:, column], expected, atol=1e-6)
             assert (least[:, [i for i in range(len(layout.head_nodes)) if i != column]] == 0).all()
 
 
 def test_least_used_measures_use_over_the_states_not_randomness_in_each():
-    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
+    policy, column, choosing = _root_choosing(4)
     layout = policy.layout
-    column = [info.name for info in layout.head_nodes].index("action")
-    choosing = torch.zeros(4, len(layout.head_nodes))
-    choosing[:, column] = 1.0
 
     def measure(probs, masks=None):
-        option_probs = tuple(torch.tensor(probs) if i == column else None for i in range(len(layout.head_nodes)))
+        option_probs = _at_root(policy, column, torch.tensor(probs))
         return hppo.least_used_log(policy, option_probs, masks, choosing)[column].item()
 
     certain = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]  # each option in its states
@@ -242,16 +252,11 @@ def test_least_used_measures_use_over_the_states_not_randomness_in_each():
 
 
 def test_the_gated_use_floor_measures_the_least_used_option_in_each_state_under_the_gate():
-    policy = HybridActorCritic(load_tree(contextual.THREE_LEVEL_TREE), 3)
-    layout = policy.layout
-    column = [info.name for info in layout.head_nodes].index("action")
-    choosing = torch.zeros(4, len(layout.head_nodes))
-    choosing[:, column] = 1.0
+    policy, column, choosing = _root_choosing(4)
     probs = torch.tensor([[0.8, 0.1, 0.1], [0.1, 0.8, 0.1], [0.1, 0.1, 0.8], [0.8, 0.1, 0.1]])
-    option_probs = tuple(probs if i == column else None for i in range(len(layout.head_nodes)))
 
     def measure(gate):
-        return hppo.least_used_log(policy, option_probs, None, choosing, gate)[column].item()
+        return hppo.least_used_log(policy, _at_root(policy, column, probs), None, choosing, gate)[column].item()
 
     used = np.log(3) / -np.log(0.275)  # the second option's share (0.1 + 0.8 + 0.1 + 0.1) / 4, the least
     np.testing.assert_allclose(measure(None), used, rtol=1e-6)
