@@ -150,12 +150,12 @@ def least_used_log(
         steps = opened.sum(0)  # (k,) steps on which each option was open
         share = (probs * weight).sum(0) / steps.clamp(min=1)
         open_any = steps > 0
-        least = share.masked_fill(~open_any, 2.0).argmin()
+        least = share.masked_fill(~open_any, 2.0).argmin()  # a share is at most 1: a closed option is never least
         log_size = open_any.sum().clamp(min=1).float().log()
         measure = log_size / (-share[least].clamp(min=1e-30).log()).clamp(min=1e-8)
         if gate is not None and measure < gate:
             on = opened[:, least]  # (B,) the steps that could have chosen it
-            log_k = opened.sum(-1).clamp(min=1).log()
+            log_k = open_log_sizes(policy, masks)[:, column]
             # capped at 1 (uniform), so the states where the option is already likelier than 1/k do not count more
             surprisal = torch.maximum(-probs[:, least].clamp(min=1e-30).log(), log_k)
             state = log_k / surprisal.clamp(min=1e-8)
@@ -220,7 +220,7 @@ def hppo_loss(
     n_choosing = choosing.sum(0)
     norm_entropy = (out.entropy / log_size.clamp(min=1e-8) * choosing).sum(0) / n_choosing.clamp(min=1)
     measure = norm_entropy
-    if out.option_probs is not None and config.pull_measure.startswith("least_option"):
+    if out.option_probs is not None and config.pull_measure in ("least_option", "least_option_log"):
         least = least_options(policy, out.option_probs, mb.masks, mb.obs.shape[0])  # k p_min
         if config.pull_measure == "least_option_log":  # log k / -log p_min, on the normalised entropy's log scale
             least = log_size / (log_size - least.clamp(min=1e-30).log()).clamp(min=1e-8)
