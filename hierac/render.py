@@ -12,7 +12,6 @@ import functools
 from pathlib import Path
 from typing import Any, cast
 
-import gymnasium as gym
 import numpy as np
 
 from hierac.agent import BaseAgent
@@ -20,6 +19,7 @@ from hierac.api import load_agent
 from hierac.errors import MissingDependency
 from hierac.spaces import Layout
 from hierac.tree import ContinuousNode, ProductNode
+from hierac.vector import make_env
 
 CAPTION_PAD = 5  # pixels around the caption text
 FONT_SIZE = 13  # pixels, pillow's built-in font
@@ -99,7 +99,7 @@ def render_episode(
 
     Args:
         agent: a trained agent, or the path of a saved one.
-        env_id: a registered env id (``import hierac_envs`` registers the bundled ones).
+        env_id: a registered env id (hierac's own, ``hierac_envs/...``, need no import).
         out_gif: the GIF to write (its folder is created).
         seed: the episode's reset seed.
         max_steps: stop after this many steps even if the episode goes on (default: the env's own limit).
@@ -114,7 +114,7 @@ def render_episode(
     except ImportError:
         raise MissingDependency("rendering a GIF needs pillow: pip install 'hierac[plot]'") from None
     agent = load_agent(agent) if isinstance(agent, (str, Path)) else agent
-    env = gym.make(env_id, render_mode="rgb_array")
+    env = make_env(env_id, render_mode="rgb_array")
     try:
         codec = agent.codec_for(env.action_space)
         obs, info = env.reset(seed=seed)

@@ -3,6 +3,7 @@ gymnasium vector env with an explicit autoreset mode, and reading episode ends f
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from copy import deepcopy
 from pathlib import Path
@@ -182,6 +183,19 @@ def _old_api_error(env: gym.Env, index: int, call: str, out: Any, expected: str)
     )
 
 
+# hierac's own env namespaces and the module that registers each, so that their ids work without an import
+OWN_NAMESPACES = {"hierac_envs": "hierac_envs", "hierac_synthetic": "hierac.synthetic"}
+
+
+def make_env(env_id: str, **kwargs: Any) -> gym.Env:
+    """``gymnasium.make(env_id, **kwargs)``, first registering the id's namespace where it is one of hierac's
+    own."""
+    namespace = env_id.split("/", 1)[0] if "/" in env_id else None
+    if namespace in OWN_NAMESPACES:
+        importlib.import_module(OWN_NAMESPACES[namespace])
+    return gym.make(env_id, **kwargs)
+
+
 def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> tuple[VectorEnv, bool]:
     """A vector env of ``n_envs`` copies of ``env``, and whether hierac made it (and so should close it).
 
@@ -201,7 +215,7 @@ def make_vector_env(env: EnvLike, n_envs: int, vectorization: str = "sync") -> t
             )
         return env, False
     if isinstance(env, str):
-        fns = [lambda: gym.make(env)] * n_envs
+        fns = [lambda: make_env(env)] * n_envs
     elif isinstance(env, gym.Env):
         spec = env.spec
         if n_envs > 1 and spec is None:

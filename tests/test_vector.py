@@ -1,5 +1,8 @@
 """hierac's lean SAME_STEP vector env gives exactly what gymnasium's SyncVectorEnv gives; what it refuses."""
 
+import subprocess
+import sys
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -48,3 +51,19 @@ def test_a_callable_that_returns_a_vector_env_is_refused_by_name():
         hierac.train(None, make, total_steps=256, seed=0, verbose=0, config=dict(n_steps=128))
     agent = hierac.train(None, make(), total_steps=256, seed=0, verbose=0, config=dict(n_steps=128))  # the instance
     assert agent.evaluate(make(), episodes=2)["episodes"] == 2
+
+
+def test_hierac_env_ids_need_no_import() -> None:
+    """``hierac.train(tree, "hierac_envs/Moving-v0")`` works in a fresh process that imported only hierac."""
+    code = (
+        "import sys, hierac\n"
+        "assert 'hierac_envs' not in sys.modules and 'hierac.synthetic' not in sys.modules\n"
+        "agent = hierac.train('moving', 'hierac_envs/Moving-v0', total_steps=64, seed=0, verbose=0,\n"
+        "                     config={'n_envs': 2, 'n_steps': 32, 'n_minibatches': 1})\n"
+        "print(agent.evaluate('hierac_envs/Moving-v0', episodes=2)['episodes'])\n"
+        "from hierac.vector import make_env\n"
+        "print(make_env('hierac_synthetic/Aim-v0').spec.id)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["2", "hierac_synthetic/Aim-v0"]
