@@ -27,6 +27,7 @@ from hierac.cells import command_line
 ENV_IDS = (
     "hierac_envs/CatchingPoint-v0",
     "hierac_envs/Moving-v0",
+    "hierac_envs/Sliding-v0",
     "hierac_envs/ChaseAttack-v0",
     "hierac_envs/HalfFieldFootball-v0",
     "hierac_envs/Football3Level-v0",

@@ -30,6 +30,7 @@ Policy = Callable[[gym.Env, np.ndarray], object]
 HEURISTICS: dict[str, Policy | None] = {
     "hierac_envs/CatchingPoint-v0": catching_point,
     "hierac_envs/Moving-v0": moving,
+    "hierac_envs/Sliding-v0": moving,
     "hierac_envs/ChaseAttack-v0": chase_attack,
     "hierac_envs/HalfFieldFootball-v0": half_field_football,
     "hierac_envs/Football3Level-v0": football_3level,

@@ -16,6 +16,7 @@ from gymnasium.envs.registration import register
 _TASKS = [
     ("CatchingPoint-v0", "hierac_envs.catching_point:CatchingPointEnv", 50),
     ("Moving-v0", "hierac_envs.moving:MovingEnv", 200),
+    ("Sliding-v0", "hierac_envs.moving:SlidingEnv", 200),
     ("ChaseAttack-v0", "hierac_envs.chase_attack:ChaseAttackEnv", 200),
     ("HalfFieldFootball-v0", "hierac_envs.football:HalfFieldFootballEnv", 500),
     ("Football3Level-v0", "hierac_envs.football:Football3LevelEnv", 500),

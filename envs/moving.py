@@ -121,11 +121,12 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+    _ENV_ID = "hierac_envs/Moving-v0"
 
     def __init__(self, render_mode: str | None = None, max_steps: int = MAX_STEPS) -> None:
         if max_steps <= 0:
-            raise ValueError(f"Moving-v0: max_steps must be positive, got {max_steps}")
-        self._setup_rendering(render_mode, "hierac_envs/Moving-v0", FIELD_X, FIELD_Y, RENDER_PX_PER_UNIT)
+            raise ValueError(f"{self._ENV_ID}: max_steps must be positive, got {max_steps}")
+        self._setup_rendering(render_mode, self._ENV_ID, FIELD_X, FIELD_Y, RENDER_PX_PER_UNIT)
         self.max_steps = int(max_steps)
         # never binds within max_steps steps from rest; keeps the observation bounds finite
         self._max_speed = MAX_ACCELERATION * self.max_steps
@@ -153,6 +154,18 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         """The agent's position in world coordinates."""
         return self._x, self._y
 
+    @property
+    def motion_angle(self) -> float:
+        """The direction the agent moves in: its heading."""
+        return self._theta
+
+    def _accelerate(self, amount: float) -> None:
+        """ACCELERATE: the speed grows by ``amount`` along the heading, which is also the motion's."""
+        self._speed = min(self._speed + amount, self._max_speed)
+
+    def _braked(self) -> None:
+        """After BRAKE has lowered the speed: nothing else changes (the motion follows the heading)."""
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
@@ -177,7 +190,7 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         self._steps += 1
         if index == ACCELERATE:
             power = min(max(float(params[0]), 0.0), 1.0)
-            self._speed = min(self._speed + MAX_ACCELERATION * power, self._max_speed)
+            self._accelerate(MAX_ACCELERATION * power)
             self._last_action = (ACCELERATE, power)
         elif index == TURN:
             direction = min(max(float(params[0]), -1.0), 1.0)
@@ -185,11 +198,15 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
             self._last_action = (TURN, direction)
         elif index == BRAKE:
             self._speed = 0.0 if self._speed < BRAKE_VALUE else self._speed - BRAKE_VALUE
+            self._braked()
             self._last_action = (BRAKE, 0.0)
         else:
-            raise ValueError(f"Moving-v0: option index must be 0, 1 or 2 (ACCELERATE, TURN, BRAKE), got {action[0]!r}")
-        self._x += DELTA_T * self._speed * math.cos(self._theta)
-        self._y += DELTA_T * self._speed * math.sin(self._theta)
+            raise ValueError(
+                f"{self._ENV_ID}: option index must be 0, 1 or 2 (ACCELERATE, TURN, BRAKE), got {action[0]!r}"
+            )
+        motion = self.motion_angle
+        self._x += DELTA_T * self._speed * math.cos(motion)
+        self._y += DELTA_T * self._speed * math.sin(motion)
         last_distance = self._distance
         self._distance = math.hypot(self._x - self._target_x, self._y - self._target_y)
 
@@ -231,12 +248,14 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         c, s = math.cos(self._theta), math.sin(self._theta)
         agent = (self._x, self._y)
         # velocity arrow: 20 steps ahead at the current speed, from the rim outward
-        rim = (self._x + AGENT_DRAW_RADIUS * c, self._y + AGENT_DRAW_RADIUS * s)
+        mc, ms = math.cos(self.motion_angle), math.sin(self.motion_angle)
+        rim = (self._x + AGENT_DRAW_RADIUS * mc, self._y + AGENT_DRAW_RADIUS * ms)
         reach = 20 * DELTA_T * self._speed
         if reach > 0.0:
-            canvas.arrow(rim, (reach * c, reach * s), ACTION_RGB, width_px=2)
+            canvas.arrow(rim, (reach * mc, reach * ms), ACTION_RGB, width_px=2)
+        base = (self._x + AGENT_DRAW_RADIUS * c, self._y + AGENT_DRAW_RADIUS * s)
         tip = (self._x + 1.6 * AGENT_DRAW_RADIUS * c, self._y + 1.6 * AGENT_DRAW_RADIUS * s)
-        canvas.line(rim, tip, BORDER_RGB, width_px=3)  # heading
+        canvas.line(base, tip, BORDER_RGB, width_px=3)  # heading
         canvas.circle(agent, AGENT_DRAW_RADIUS, AGENT_RGB)
         if self._last_action is None:
             label = "START"
@@ -249,6 +268,77 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         status = f"STEP {self._steps}  SPEED {self._speed:.2f}  D={self._distance:.2f}"
         canvas.text((16, 28), status, TEXT_RGB, scale=2)
         return canvas.to_array()
+
+
+class SlidingEnv(MovingEnv):
+    """Moving on ice: the agent keeps sliding in the direction it was pushed, whatever its heading.
+
+    ## Description
+
+    gym-hybrid's ``Sliding-v0``: :class:`MovingEnv`'s task, constants, observation, rewards, start and end,
+    with another agent. TURN turns the heading only; the agent moves along its velocity, which ACCELERATE
+    changes by adding a push of 0.5·power along the heading to it (a vector sum, so a push across the motion
+    turns it and one against it slows it), and which BRAKE shortens by 0.1 (to a standstill below 0.1, after
+    which the motion follows the heading again). The observation is gym-hybrid's, the same as Moving's: it
+    shows the heading and the speed but not the velocity's direction, so a policy that turns while sliding has
+    to remember where it is going.
+
+    ## Action Space
+
+    As :class:`MovingEnv`'s, the ``OneOf`` of ``action_trees/sliding.yaml`` (``moving.yaml``'s tree):
+    ACCELERATE(power in [0, 1]), TURN(direction in [-1, 1]), BRAKE. (gym-hybrid's own ``Tuple(Discrete(3),
+    Box(2))``, both parameters in one box, is what hierac's ``"concat"`` codec reads with that tree.)
+
+    ## Observation Space, Rewards, Starting State, Episode End
+
+    As :class:`MovingEnv`'s, with the same ending on the 200th step (gym-hybrid's one step later). gym-hybrid
+    keeps the velocity's direction from the previous episode at a reset; it acts only once the agent moves,
+    and the first push from a standstill sets it to the heading, so here it starts as the heading.
+
+    ## Arguments
+
+    ``gymnasium.make("hierac_envs/Sliding-v0", render_mode=None, max_steps=200)``, as :class:`MovingEnv`; the
+    frame's velocity arrow shows the direction of motion, the short line the heading.
+
+    Measured over 200 seeded episodes by ``python benchmarks/success_rates.py``: :func:`heuristic` (which
+    brakes to a standstill before it turns) wins 100.0% (74 steps on average, 129 at most); a uniformly random
+    policy wins 1.5% (the episodes that start in the target area, as on Moving).
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    _ENV_ID = "hierac_envs/Sliding-v0"
+
+    def __init__(self, render_mode: str | None = None, max_steps: int = MAX_STEPS) -> None:
+        self._phi = 0.0  # the velocity's direction
+        super().__init__(render_mode, max_steps)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = super().reset(seed=seed, options=options)
+        self._phi = self._theta
+        return obs, info
+
+    @property
+    def motion_angle(self) -> float:
+        """The direction the agent slides in: its velocity's, not its heading's."""
+        return self._phi
+
+    def _accelerate(self, amount: float) -> None:
+        """ACCELERATE: the push of ``amount`` along the heading is added to the velocity (gym-hybrid's polar
+        vector sum)."""
+        across = self._phi - self._theta
+        speed = math.sqrt(amount**2 + self._speed**2 + 2 * amount * self._speed * math.cos(across))
+        self._phi = self._theta + math.atan2(self._speed * math.sin(across), amount + self._speed * math.cos(across))
+        self._speed = min(speed, self._max_speed)
+
+    def _braked(self) -> None:
+        """After BRAKE: at a standstill the motion follows the heading again."""
+        if self._speed == 0.0:
+            self._phi = self._theta
 
 
 def stopping_distance(speed: float) -> float:
@@ -268,11 +358,12 @@ def heuristic(env: gym.Env, obs: np.ndarray) -> tuple[int, np.ndarray]:
     """Scripted policy from the observation alone: face the target, speed up, brake to stop on its centre.
 
     It turns whenever the bearing error exceeds 0.02 rad, accelerates towards a cruise speed of 4, and
-    brakes as soon as the braking distance (:func:`stopping_distance`) reaches the distance left.
+    brakes as soon as the braking distance (:func:`stopping_distance`) reaches the distance left. On
+    :class:`SlidingEnv` it brakes to a standstill before it turns.
 
     Args:
-        env: The env (unused; kept for the ``lunar_lander.heuristic(env, s)`` signature).
-        obs: An observation of :class:`MovingEnv`.
+        env: The env (only its kind is read: Moving or Sliding).
+        obs: An observation of :class:`MovingEnv` or :class:`SlidingEnv`.
 
     Returns:
         An action in the env's format.
@@ -285,6 +376,8 @@ def heuristic(env: gym.Env, obs: np.ndarray) -> tuple[int, np.ndarray]:
     if speed > 0.0 and stopping_distance(speed) >= distance - 0.5 * TARGET_RADIUS:
         return BRAKE, np.zeros(0, np.float32)
     if abs(error) > HEURISTIC_HEADING_TOLERANCE:
+        if speed > 0.0 and isinstance(env.unwrapped, SlidingEnv):  # a turn would not redirect the slide
+            return BRAKE, np.zeros(0, np.float32)
         return TURN, np.array([max(min(error / MAX_TURN, 1.0), -1.0)], np.float32)
     power = max(min((HEURISTIC_CRUISE_SPEED - speed) / MAX_ACCELERATION, 1.0), 0.0)
     return ACCELERATE, np.array([power], np.float32)

@@ -12,8 +12,8 @@ Then ``<out>/defaults.md`` (per task and label: greedy and sampled success, step
 training success first reached the task's target, the configuration) and ``<out>/defaults.png`` (training
 success against env steps, one panel per task, one curve per label) are written from every finished cell.
 
-The bundled tasks' targets are the paper's H-PPO success rates (95% for Football3Level); the synthetic tasks
-of :mod:`hierac.synthetic` have a target of 95%.
+The bundled tasks' targets are the paper's H-PPO success rates (95% for Football3Level and Sliding, which the
+paper does not have); the synthetic tasks of :mod:`hierac.synthetic` have a target of 95%.
 """
 
 from __future__ import annotations
@@ -39,6 +39,8 @@ SUITE: dict[str, Task] = {
     # the table's tasks: the bundled tree of that name, the table's budget
     **{name: Task(t.env, name, t.steps, paper={"hppo": t.paper["hppo"]}) for name, t in TABLE_TASKS.items()},
     "football_3level": Task("hierac_envs/Football3Level-v0", "football_3level", 1_000_000, paper={"hppo": 95.0}),
+    # gym-hybrid's other task with Moving's tree and budget: of the paper's kind, and no setting was tuned on it
+    "sliding": Task("hierac_envs/Sliding-v0", "sliding", 2_000_000, paper={"hppo": 95.0}),
     "aim": Task("hierac_synthetic/Aim-v0", synthetic.TREES["aim"], 60_000, paper={"hppo": SYNTHETIC_TARGET}),
     "deep_tree": Task("hierac_synthetic/DeepTree-v0", synthetic.TREES["deep_tree"], 100_000,
                       paper={"hppo": SYNTHETIC_TARGET}),

@@ -30,6 +30,7 @@ TREES = Path(__file__).resolve().parents[2] / "action_trees"
 TASKS = [
     ("hierac_envs/CatchingPoint-v0", "hierac_envs.catching_point", "catching_point.yaml"),
     ("hierac_envs/Moving-v0", "hierac_envs.moving", "moving.yaml"),
+    ("hierac_envs/Sliding-v0", "hierac_envs.moving", "sliding.yaml"),
     ("hierac_envs/ChaseAttack-v0", "hierac_envs.chase_attack", "chase_attack.yaml"),
     ("hierac_envs/HalfFieldFootball-v0", "hierac_envs.football", "half_field_football.yaml"),
     ("hierac_envs/Football3Level-v0", "hierac_envs.football", "football_3level.yaml"),
