@@ -1,4 +1,5 @@
-"""Moving-v0: gym-hybrid's ACCELERATE / TURN / BRAKE formulas, rewards, episode ends and the baselines."""
+"""Moving-v0: gym-hybrid's trajectories (fixtures, recorded as :mod:`hybrid_fixtures` says: 6 wins and 13 exits
+from the field in 1,301 rows), its ACCELERATE / TURN / BRAKE formulas, rewards, episode ends and the baselines."""
 
 from __future__ import annotations
 
@@ -8,12 +9,21 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from episodes import success_rate
+from hybrid_fixtures import action, placer
+from replay import load_runs, replay
 
 import hierac_envs.moving as mv
 from hierac_envs.moving import ACCELERATE, BRAKE, TURN, MovingEnv, heuristic, stopping_distance
 
 ENV_ID = "hierac_envs/Moving-v0"
 NO_PARAMS = np.zeros(0, np.float32)
+RUNS = load_runs("moving")
+
+
+@pytest.mark.parametrize("run", sorted(RUNS))
+def test_matches_gym_hybrid_trajectory(run: int) -> None:
+    record = RUNS[run]
+    assert replay(MovingEnv(), record, action, placer(record)) == len(record["reward"])
 
 
 def placed(xy: tuple[float, float], theta: float, speed: float, target: tuple[float, float]) -> MovingEnv:

@@ -1,27 +1,14 @@
-"""Sliding-v0: gym-hybrid's trajectories (fixtures), its sliding agent, the baselines.
-
-Fixture ``fixtures/sliding.npz`` was recorded from thomashirtz/gym-hybrid at commit 2256181
-(``gym_hybrid/environments.py``, ``SlidingEnv``; ``agents.py``, ``SlidingAgent``), run under python 3.11 with
-numpy 2 and gymnasium 1.x standing in for the old ``gym`` package (``Env``, ``seeding``; its spaces unused).
-Procedure: ``SlidingEnv()``, ``seed(seed)``, ``reset()``; then per step, with ``numpy.random.default_rng(100 +
-seed)``, with probability p the action of :func:`hierac_envs.moving.heuristic` on the observation, else a
-random one (ACCELERATE with probability q, else TURN or BRAKE; the parameter ``uniform(-0.05, 1.05)`` for
-ACCELERATE and ``uniform(-1.05, 1.05)`` for TURN, rounded to float32, so some are clipped), passed as
-gym-hybrid's two parameters; a reset after each terminal step and after 150 steps, before gym-hybrid's time
-limit (a step later than this env's). Runs 0-3: seeds 0-3, (p, q) = (0, 0.6), (0.95, 0.6), (1, 0.6), (0,
-0.8), 400, 300, 301 and 300 rows, with 6 wins and 8 exits from the field. Recorded per row: the observation,
-the reward, the terminal flag, and at resets the start state (x, y, heading, target x, y), which is set on
-this env after its own reset (its seeding draws the start differently).
-"""
+"""Sliding-v0: gym-hybrid's trajectories (fixtures, recorded as :mod:`hybrid_fixtures` says: 6 wins and 8 exits
+from the field in 1,301 rows), its sliding agent, the baselines."""
 
 from __future__ import annotations
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from episodes import success_rate
+from hybrid_fixtures import action, placer
 from replay import load_runs, replay
 
 from hierac_envs.moving import ACCELERATE, BRAKE, TURN, SlidingEnv, heuristic
@@ -31,23 +18,10 @@ RUNS = load_runs("sliding")
 NO_PARAMS = np.zeros(0, np.float32)
 
 
-def _action(index: int, param: np.ndarray) -> tuple[int, np.ndarray]:
-    return index, (param if index != BRAKE else param[:0]).astype(np.float32)
-
-
 @pytest.mark.parametrize("run", sorted(RUNS))
 def test_matches_gym_hybrid_trajectory(run: int) -> None:
     record = RUNS[run]
-    starts = iter(record["start"][record["reset"].astype(bool)])
-
-    def place(env: gym.Env) -> None:
-        x, y, theta, tx, ty = next(starts)
-        env.unwrapped._x, env.unwrapped._y, env.unwrapped._theta = x, y, theta
-        env.unwrapped._phi = theta
-        env.unwrapped._target_x, env.unwrapped._target_y = tx, ty
-        env.unwrapped._distance = math.hypot(x - tx, y - ty)
-
-    assert replay(SlidingEnv(), record, _action, place) == len(record["reward"])
+    assert replay(SlidingEnv(), record, action, placer(record)) == len(record["reward"])
 
 
 def test_fixtures_cover_wins_exits_and_pushes_across_the_motion() -> None:
