@@ -163,8 +163,9 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
         """ACCELERATE: the speed grows by ``amount`` along the heading, which is also the motion's."""
         self._speed = min(self._speed + amount, self._max_speed)
 
-    def _braked(self) -> None:
-        """After BRAKE has lowered the speed: nothing else changes (the motion follows the heading)."""
+    def _brake(self) -> None:
+        """BRAKE: the speed falls by 0.1, to a standstill below 0.1."""
+        self._speed = 0.0 if self._speed < BRAKE_VALUE else self._speed - BRAKE_VALUE
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -197,8 +198,7 @@ class MovingEnv(CanvasRenderMixin, gym.Env):
             self._theta = (self._theta + MAX_TURN * direction) % (2.0 * math.pi)
             self._last_action = (TURN, direction)
         elif index == BRAKE:
-            self._speed = 0.0 if self._speed < BRAKE_VALUE else self._speed - BRAKE_VALUE
-            self._braked()
+            self._brake()
             self._last_action = (BRAKE, 0.0)
         else:
             raise ValueError(
@@ -335,8 +335,9 @@ class SlidingEnv(MovingEnv):
         self._phi = self._theta + math.atan2(self._speed * math.sin(across), amount + self._speed * math.cos(across))
         self._speed = min(speed, self._max_speed)
 
-    def _braked(self) -> None:
-        """After BRAKE: at a standstill the motion follows the heading again."""
+    def _brake(self) -> None:
+        """BRAKE as on Moving; at a standstill the motion follows the heading again."""
+        super()._brake()
         if self._speed == 0.0:
             self._phi = self._theta
 
