@@ -30,13 +30,12 @@ import torch
 import yaml
 
 import hierac
-import hierac_envs  # noqa: F401  registers the bundled hierac_envs/<Name>-v0 ids
 from hierac.agent import load_state
 from hierac.baselines import BASELINES
 from hierac.bundled import bundled_tree_name, bundled_trees
 from hierac.errors import MissingDependency, NonFiniteError, ResumeMismatch, UsageError
 from hierac.runs import AGENT, CHECKPOINT, CHECKPOINT_FORMAT, RunFolder
-from hierac.vector import observation_encoder
+from hierac.vector import make_env, observation_encoder
 
 DEFAULT_STEPS = 200_000
 
@@ -103,7 +102,7 @@ def _check_env(env_id: str, tree: hierac.ActionTree | None) -> None:
     """Make the env once: an unknown id, an observation space hierac cannot flatten or a tree that does not fit
     fail here."""
     try:
-        env = gym.make(env_id)
+        env = make_env(env_id)
     except (gym.error.Error, ModuleNotFoundError) as exc:  # an unknown id, or module:Env-v0 with a bad module
         raise UsageError(f"env {env_id!r}: {one_line(exc)}") from None
     try:

@@ -104,6 +104,19 @@ def test_python_m_hierac_runs_the_cli(tmp_path):
     assert_one_line_error(result.returncode, result.stderr, "run folder not found")
 
 
+def test_train_takes_a_synthetic_task_id_without_an_import(tmp_path):
+    """hierac's own namespaces need no import: hierac_synthetic/... trains from a fresh ``python -m hierac``."""
+    import hierac.synthetic
+
+    (tmp_path / "aim.yaml").write_text(hierac.load_tree(hierac.synthetic.TREES["aim"]).to_yaml())
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    argv = ["train", "aim.yaml", "hierac_synthetic/Aim-v0", "--steps", "128", "--envs", "2", "--config", "tiny.yaml",
+            "--out", "run", "--quiet"]  # fmt: skip
+    result = subprocess.run([sys.executable, "-m", "hierac", *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "run" / "agent.pt").is_file()
+
+
 def test_version(capsys):
     code, out, _ = run_cli(capsys, "--version")
     assert code == 0 and out.strip() == f"hierac {hierac.__version__}"
