@@ -3,8 +3,9 @@
     python benchmarks/probe.py moving --seed 1 --save /tmp/moving1.pt
     python benchmarks/greedy_failures.py /tmp/moving1.pt hierac_envs/Moving-v0 --episodes 200
 
-Runs ``--episodes`` greedy episodes (reset seeds ``--seed``, ``--seed`` + 1, ...). For each one that does not
-reach ``info["success"]`` it prints its length, the root options of its last 10 steps, and the root-option
+Runs ``--episodes`` greedy episodes (reset seeds ``--seed``, ``--seed`` + 1, ...) in the env made from its id
+and ``--env-kwargs`` (the agent's probe's, where it had some). For each one that does not reach
+``info["success"]`` it prints its length, the root options of its last 10 steps, and the root-option
 frequencies of ``--samples`` sampled actions at its final observation. A failure whose last ``--stall``
 steps all took one root option is counted as a stall: a state the deterministic policy repeats until the
 episode ends, where a sampled policy would take another option with the printed probability. Last, the share
@@ -39,20 +40,21 @@ those starts, or what comes after it::
 
 import argparse
 import json
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
 
-import hierac.synthetic  # noqa: F401  (registers the suite's synthetic tasks, hierac_synthetic/...)
-import hierac_envs  # noqa: F401  (registers the bundled tasks)
 from hierac import Agent, load_agent
 from hierac.observations import batch_of_one
+from hierac.vector import make_env
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("agent", help="a file saved by Agent.save (e.g. probe.py --save)")
     parser.add_argument("env", help="gymnasium id of the env")
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="keyword arguments of the env, as JSON")
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=5000, help="reset seed of the first episode")
     parser.add_argument("--samples", type=int, default=4000, help="sampled actions per final observation")
@@ -66,10 +68,10 @@ def main() -> None:
     args = parser.parse_args()
     agent = load_agent(args.agent)
     if args.by_node:
-        by_node(agent, args.env, args.episodes, args.seed)
+        by_node(agent, lambda: make_env(args.env, **args.env_kwargs), args.episodes, args.seed)
         return
     names = list(agent.tree.root.options)
-    env = gym.make(args.env)
+    env = make_env(args.env, **args.env_kwargs)
     failures = stalls = 0
     shares = np.zeros(len(names))  # root options over every greedy step
     params = Spread(agent)
@@ -133,11 +135,11 @@ def by_start(starts: list[tuple[float, bool, int]], feature: int, bins: int, nam
               f"{names[int(first.argmax())]} ({first.max() / len(rows):.2f})")  # fmt: skip
 
 
-def by_node(agent: Agent, env_id: str, episodes: int, seed: int) -> None:
+def by_node(agent: Agent, env: Callable[[], gym.Env], episodes: int, seed: int) -> None:
     nodes = [info.name for info in agent.layout.head_nodes]
     modes = {"greedy": True, "sampled": False} | {f"sampled at {n} only": set(nodes) - {n} for n in nodes}
     for name, deterministic in modes.items():
-        stats = agent.evaluate(env_id, episodes=episodes, deterministic=deterministic, seed=seed)
+        stats = agent.evaluate(env, episodes=episodes, deterministic=deterministic, seed=seed)
         print(f"{name:<36} success {stats['success_rate']:.3f}  mean return {stats['mean_return']:.3f}")
 
 

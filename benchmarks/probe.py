@@ -6,6 +6,7 @@ print its curve and success.
     python benchmarks/probe.py moving --seed 5 --takeoff 0.5 900000   # does it take off, and when?
     python benchmarks/probe.py goal --set '{"hidden_sizes": [64, 64]}'
     python benchmarks/probe.py aim --seed 1 --set '{"norm_reward": true}'   # a synthetic task of the suite
+    python benchmarks/probe.py moving --env-kwargs '{"max_steps": 201, "max_episode_steps": 201}'   # env kwargs
 
 Trains like ``hierac.table``'s H-PPO cell (the task's tree and budget from ``hierac.table.TASKS``,
 ``hierac.suite.SUITE`` or ``benchmarks/literature.py``'s tasks, ``HPPOConfig()`` with the ``--set`` fields on
@@ -17,7 +18,8 @@ percentile and maximum over every update, with where the maximum came, and the g
 over ``--episodes`` episodes (seeded 10,000 + seed and 20,000 + seed, as the table's cells are). ``--takeoff
 RATE STEPS`` instead stops training, on the same schedule, once the training success over the last 100
 episodes reaches RATE or past STEPS env steps, and prints where it stopped and the curve up to there, with no
-evaluation.
+evaluation. ``--env-kwargs`` makes the task's env with those keyword arguments, for training and evaluation
+(``hierac.vector.make_env``), e.g. another time limit for Moving.
 The probes in ``results/tuning.md`` were run this way, each against the task's settings of its time.
 """
 
@@ -31,6 +33,7 @@ from literature import TASKS as LITERATURE
 from hierac.api import train
 from hierac.suite import SUITE
 from hierac.table import TASKS as TABLE
+from hierac.vector import make_env
 
 TASKS = {**SUITE, **TABLE, **LITERATURE}
 
@@ -41,6 +44,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, help="env steps (default: the task's budget)")
     parser.add_argument("--set", type=json.loads, default={}, help="HPPOConfig fields over the defaults, as JSON")
+    parser.add_argument("--env-kwargs", type=json.loads, default={},
+                        help="keyword arguments of the task's env (training and evaluation), as JSON")  # fmt: skip
     parser.add_argument("--episodes", type=int, default=300, help="evaluation episodes (default 300)")
     parser.add_argument("--save", help="save the trained agent to this file (load it with hierac.load_agent)")
     parser.add_argument("--takeoff", nargs=2, type=float, metavar=("RATE", "STEPS"),
@@ -55,7 +60,8 @@ def main() -> None:
     start = time.perf_counter()
     config = {**task.hppo, **args.set}
     tree = task.load_tree()
-    agent = train(tree, task.env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
+    env = (lambda: make_env(task.env, **args.env_kwargs)) if args.env_kwargs else task.env
+    agent = train(tree, env, total_steps=args.steps or task.steps, seed=args.seed, config=config,
                   verbose=0, on_update=takeoff if args.takeoff else None)  # fmt: skip
     seconds = time.perf_counter() - start
     points = [agent.history[int(i * (len(agent.history) - 1) / 8)] for i in range(9)]
@@ -67,8 +73,8 @@ def main() -> None:
     else:
         if args.save:
             agent.save(args.save)
-        greedy = agent.evaluate(task.env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
-        sampled = agent.evaluate(task.env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
+        greedy = agent.evaluate(env, episodes=args.episodes, seed=10_000 + args.seed)["success_rate"]
+        sampled = agent.evaluate(env, episodes=args.episodes, seed=20_000 + args.seed, deterministic=False)
         print(f"{args.task} seed {args.seed} {args.set}: {seconds:.0f} s, greedy {greedy:.3f}, stochastic "
               f"{sampled['success_rate']:.3f}; {curve}")  # fmt: skip
     print("  at env steps: " + " ".join(f"{p['steps']:,}" for p in points))

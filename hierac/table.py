@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-import hierac_envs  # noqa: F401  (registers the tasks, also in worker processes)
 from hierac.api import train
 from hierac.cells import Cell, CellsFailed, add_arguments, command_line, load_results, options, run_cells
 from hierac.tree import ActionTree, load_tree

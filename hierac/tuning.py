@@ -71,7 +71,6 @@ def run_trial(tree: ActionTree, env: str, config: dict[str, Any], steps: int, se
               reference: list[tuple[float, dict[int, float]]]) -> dict[str, Any]:  # fmt: skip
     """Train and score one trial, pruned on its curve against ``reference`` (the completed trials' values and
     curves); returns ``{"pruned", "curve", "value", "eval", "train_time", "steps"}``."""
-    import hierac_envs  # noqa: F401  (registers the bundled tasks in this worker)
     from hierac.api import train
 
     judge, pruned = _judge(reference), False

@@ -46,3 +46,15 @@ def test_a_forced_first_shot_ends_every_episode_before_the_policy_acts(goal_agen
     assert sum(n for n, _ in bins) == 6
     assert {option for _, option in bins} == {"shoot_goal_left"}
     assert "root options over every greedy step" not in out
+
+
+def test_env_kwargs_make_the_env_the_episodes_run_in(tmp_path: Path) -> None:
+    path = tmp_path / "moving.pt"
+    config = {"n_envs": 2, "n_steps": 64}
+    hierac.train("moving", "hierac_envs/Moving-v0", total_steps=256, seed=0, config=config, verbose=0).save(path)
+    argv = [sys.executable, str(SCRIPT), str(path), "hierac_envs/Moving-v0", "--episodes", "4", "--env-kwargs",
+            '{"max_steps": 3, "max_episode_steps": 3}']  # fmt: skip
+    result = subprocess.run(argv, capture_output=True, text=True, timeout=300, check=False)
+    assert result.returncode == 0, result.stderr
+    lengths = [int(n) for n in re.findall(r"episode \d+: (\d+) steps", result.stdout)]
+    assert len(lengths) == 4 and max(lengths) <= 3, result.stdout  # Moving's 200 steps would be longer

@@ -20,3 +20,10 @@ def test_a_probe_of_a_synthetic_task_prints_success_entropies_and_each_nodes_kl(
     )
     assert len(kl_lines) == out.count("entropy/") > 1
     assert all(float(median) <= float(top) for _, median, _, top in kl_lines)
+
+
+def test_env_kwargs_reach_the_tasks_env():
+    argv = [sys.executable, str(SCRIPT), "moving", "--steps", "1024", "--env-kwargs", '{"max_steps": 0}']
+    result = subprocess.run(argv, capture_output=True, text=True, timeout=300, check=False)
+    assert result.returncode != 0
+    assert "max_steps must be positive, got 0" in result.stderr  # MovingEnv's own check of the kwarg
